@@ -1,0 +1,13 @@
+# The SPH core: no I/O, no networking, no GL. Depends on OpenMP and nlohmann-json (scene text).
+add_library(sph_core STATIC
+  src/errors.cpp
+  src/params.cpp
+  src/particles.cpp
+  src/scene.cpp
+  src/neighbor_grid.cpp
+  src/solver_factory.cpp
+  src/solver_muller2003.cpp
+  src/simulation.cpp
+)
+target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sph_core PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json sph_build_flags)

@@ -1,0 +1,43 @@
+// Scenes: a domain box, fluid blocks filled on a lattice, and parameter overrides. Parsed from
+// JSON text (reading the file is the caller's business: the core does no I/O).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sph/params.h"
+#include "sph/particles.h"
+#include "sph/result.h"
+#include "sph/vec3.h"
+
+namespace sph {
+
+struct FluidBlock {
+  enum class Shape { kBox, kSphere } shape = Shape::kBox;
+  Box box;              // kBox
+  Vec3 center;          // kSphere
+  double radius = 0.0;  // kSphere
+  Vec3 velocity;        // initial velocity of every particle in the block
+};
+
+struct Scene {
+  std::string name;
+  std::string description;
+  Box domain;
+  std::vector<FluidBlock> blocks;
+  std::vector<ParamUpdate> overrides;  // applied over the defaults
+  Params params;                       // defaults + overrides, validated
+};
+
+// Upper bound on the particles a scene may seed: a guard against a typo in a spacing.
+inline constexpr size_t kMaxSceneParticles = 4'000'000;
+
+// Parses and validates scene JSON. source names the text in errors (usually the file path).
+Result<Scene> parse_scene(std::string_view json_text, std::string_view source);
+
+// Fills the scene's blocks on a lattice of params.particle_spacing. Particles of overlapping
+// blocks are seeded once; a lattice point outside the domain is skipped.
+Result<ParticleState> seed_particles(const Scene& scene, const Params& params);
+
+}  // namespace sph

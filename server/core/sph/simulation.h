@@ -1,0 +1,78 @@
+// A running simulation: a scene, its parameters, the particle state and the solver. The only
+// entry point the server, the tests and the benchmarks need. Two Simulation objects share
+// nothing, so a test can run two and compare them.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "sph/neighbor_grid.h"
+#include "sph/params.h"
+#include "sph/particles.h"
+#include "sph/result.h"
+#include "sph/scene.h"
+#include "sph/solver.h"
+#include "sph/step_stats.h"
+
+namespace sph {
+
+class Simulation {
+ public:
+  // Seeds the scene with its own parameters. threads <= 0 means OpenMP's default.
+  static Result<std::unique_ptr<Simulation>> create(const Scene& scene, int threads = 0);
+
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+  ~Simulation();
+
+  // Advances one time step and returns its statistics (also kept as last_stats()).
+  const StepStats& step();
+
+  struct ParamChange {
+    bool reset = false;  // a kNeedsReset parameter changed, so the scene was re-seeded
+  };
+  // Applies a validated batch, all-or-nothing. On error nothing changes.
+  Result<ParamChange> set_params(std::span<const ParamUpdate> updates);
+
+  // Back to the scene's initial particles, keeping the current parameters.
+  Status reset();
+
+  void set_threads(int threads);
+  int threads() const { return threads_; }
+
+  const Params& params() const { return params_; }
+  const Scene& scene() const { return scene_; }
+  const Box& domain() const { return scene_.domain; }
+  const ParticleState& particles() const { return state_; }
+  const StepStats& last_stats() const { return stats_; }
+  double time() const { return time_; }
+  uint64_t step_count() const { return steps_; }
+  // Radius of a particle for display: half the spacing.
+  double particle_radius() const { return 0.5 * params_.particle_spacing; }
+
+  // FNV-1a hash of positions, velocities and ids in slot order: equal hashes mean
+  // bitwise-identical states.
+  uint64_t state_hash() const;
+  // Heap bytes held per particle (state, grid, solver scratch).
+  double memory_bytes_per_particle() const;
+
+ private:
+  Simulation() = default;
+  Status seed();
+  void sort_by_cell();
+
+  Scene scene_;
+  Params params_;
+  ParticleState state_;
+  NeighborGrid grid_;
+  std::unique_ptr<Solver> solver_;
+  std::vector<float> scratch_f_;
+  std::vector<uint32_t> scratch_u_;
+  StepStats stats_;
+  double time_ = 0;
+  uint64_t steps_ = 0;
+  int threads_ = 1;
+};
+
+}  // namespace sph

@@ -1,0 +1,27 @@
+// What one step reports: timings, the fluid's state in a few numbers, and the blow-up guard.
+#pragma once
+
+#include <cstdint>
+
+namespace sph {
+
+struct StepStats {
+  double step_ms = 0;               // wall time of the step
+  double dt = 0;                    // time step taken [s]
+  uint32_t particles = 0;
+  double avg_density_error = 0;     // mean of rho/rho0 - 1
+  double max_density_error = 0;     // max of |rho/rho0 - 1|
+  double max_speed = 0;             // [m/s]
+  double kinetic_energy = 0;        // [J]
+  double avg_neighbors = 0;         // neighbours within h per particle, self excluded
+  // Blow-up guard: particles with a non-finite position or velocity, and particles outside the
+  // domain. first_* is the particle's seeding id, or UINT32_MAX when the count is zero.
+  uint32_t nonfinite_count = 0;
+  uint32_t first_nonfinite = UINT32_MAX;
+  uint32_t outside_count = 0;
+  uint32_t first_outside = UINT32_MAX;
+
+  bool blew_up() const { return nonfinite_count > 0 || outside_count > 0; }
+};
+
+}  // namespace sph
