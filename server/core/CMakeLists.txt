@@ -5,9 +5,12 @@ add_library(sph_core STATIC
   src/particles.cpp
   src/scene.cpp
   src/neighbor_grid.cpp
+  src/neighborhood.cpp
   src/solver_factory.cpp
   src/solver_muller2003.cpp
   src/simulation.cpp
 )
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_core PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json sph_build_flags)
+# sqrt without errno lets the force loops vectorise; nothing in the core reads errno.
+target_compile_options(sph_core PRIVATE -fno-math-errno)

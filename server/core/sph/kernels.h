@@ -10,9 +10,9 @@ namespace sph {
 
 struct MullerKernels {
   float h = 0, h2 = 0;
-  float poly6 = 0;        // 315 / (64 pi h^9)
-  float spiky_grad = 0;   // -45 / (pi h^6)
-  float visc_lapl = 0;    // 45 / (pi h^6)
+  float poly6 = 0;       // 315 / (64 pi h^9)
+  float spiky_grad = 0;  // -45 / (pi h^6)
+  float visc_lapl = 0;   // 45 / (pi h^6)
 
   explicit MullerKernels(double h_in = 1.0) {
     const double pi = std::numbers::pi;

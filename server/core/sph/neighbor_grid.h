@@ -60,7 +60,7 @@ class NeighborGrid {
   int nx_ = 1, ny_ = 1, nz_ = 1;
   size_t count_ = 0;
   size_t clamped_ = 0;
-  std::vector<uint32_t> cell_start_;   // cell_count()+1 prefix sums
+  std::vector<uint32_t> cell_start_;     // cell_count()+1 prefix sums
   std::vector<uint32_t> particle_cell_;  // cell of each particle, unsorted
   std::vector<uint32_t> sorted_cell_;    // cell of each slot
   std::vector<uint32_t> order_;

@@ -27,10 +27,14 @@ struct Params {
   double smoothing_ratio = 2.0;    // [-] h / spacing
   double rest_density = 1000.0;    // [kg/m^3] rho0
   double stiffness = 1000.0;       // [m^2/s^2] k in p = k (rho - rho0)
-  double viscosity = 0.5;          // [Pa s] mu
+  // [-] factor on negative pressures: 1 is Müller 2003 exactly (p = k (rho - rho0) everywhere);
+  // 0 clamps them, the usual free-surface treatment (Becker & Teschner 2007, sec. 3): the
+  // density deficiency of surface particles is a kernel-truncation artefact, not tension.
+  double negative_pressure_scale = 0.0;
+  double viscosity = 0.5;  // [Pa s] mu
   Vec3 gravity = {0.0, -9.81, 0.0};
-  double time_step = 4e-4;         // [s]
-  double wall_restitution = 0.3;   // [-] fraction of normal speed kept at a wall
+  double time_step = 4e-4;        // [s]
+  double wall_restitution = 0.3;  // [-] fraction of normal speed kept at a wall
 
   double smoothing_length() const { return particle_spacing * smoothing_ratio; }
   // m = rho0 * spacing^3, so a resting lattice at the spacing has density ~rho0.

@@ -62,6 +62,15 @@ class Simulation {
   Status seed();
   void sort_by_cell();
 
+  // Partial statistics of a fixed block of slots (see step()).
+  static constexpr size_t kStatsBlock = 4096;
+  struct BlockStats {
+    double err_sum = 0, err_max = 0, v2_sum = 0, v2_max = 0;
+    uint32_t nonfinite = 0, first_nonfinite = UINT32_MAX;
+    uint32_t outside = 0, first_outside = UINT32_MAX;
+  };
+  BlockStats summarize_block(size_t begin, size_t end) const;
+
   Scene scene_;
   Params params_;
   ParticleState state_;
@@ -69,6 +78,7 @@ class Simulation {
   std::unique_ptr<Solver> solver_;
   std::vector<float> scratch_f_;
   std::vector<uint32_t> scratch_u_;
+  std::vector<BlockStats> block_stats_;
   StepStats stats_;
   double time_ = 0;
   uint64_t steps_ = 0;

@@ -6,14 +6,14 @@
 namespace sph {
 
 struct StepStats {
-  double step_ms = 0;               // wall time of the step
-  double dt = 0;                    // time step taken [s]
+  double step_ms = 0;  // wall time of the step
+  double dt = 0;       // time step taken [s]
   uint32_t particles = 0;
-  double avg_density_error = 0;     // mean of rho/rho0 - 1
-  double max_density_error = 0;     // max of |rho/rho0 - 1|
-  double max_speed = 0;             // [m/s]
-  double kinetic_energy = 0;        // [J]
-  double avg_neighbors = 0;         // neighbours within h per particle, self excluded
+  double avg_density_error = 0;  // mean of rho/rho0 - 1
+  double max_density_error = 0;  // max of |rho/rho0 - 1|
+  double max_speed = 0;          // [m/s]
+  double kinetic_energy = 0;     // [J]
+  double avg_neighbors = 0;      // neighbours within h per particle, self excluded
   // Blow-up guard: particles with a non-finite position or velocity, and particles outside the
   // domain. first_* is the particle's seeding id, or UINT32_MAX when the count is zero.
   uint32_t nonfinite_count = 0;

@@ -1,0 +1,108 @@
+// Core benchmarks: a full Müller-2003 step and the neighbour search alone, on a lattice block
+// at spacing h/2 (about 30 neighbours within h). items_per_second is particle-steps per second;
+// threads follow OMP_NUM_THREADS.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <string>
+
+#include "sph/neighbor_grid.h"
+#include "sph/scene.h"
+#include "sph/simulation.h"
+
+namespace {
+
+// A cube of about n particles resting in a box, gravity off, so the neighbourhoods stay those
+// of the lattice while every force is still computed.
+sph::Scene lattice_scene(int64_t n) {
+  const double spacing = 0.01;
+  const double side = std::cbrt(static_cast<double>(n)) * spacing;
+  const std::string s = std::to_string(side);
+  const std::string text =
+      R"({"name": "lattice", "domain": {"min": [0,0,0], "max": [)" + s + "," + s + "," + s +
+      R"(]}, "blocks": [{"min": [0,0,0], "max": [)" + s + "," + s + "," + s +
+      R"(]}], "params": {"particle_spacing": 0.01, "smoothing_ratio": 2.0, "gravity": [0,0,0],
+          "stiffness": 1000, "time_step": 0.0002}})";
+  auto scene = sph::parse_scene(text, "lattice");
+  if (!scene) throw std::runtime_error(scene.error().message);
+  return scene.value();
+}
+
+void BM_FullStep(benchmark::State& state) {
+  auto sim = sph::Simulation::create(lattice_scene(state.range(0)), 0);
+  if (!sim) {
+    state.SkipWithError(sim.error().message.c_str());
+    return;
+  }
+  auto& s = *sim.value();
+  s.step();  // warm up: buffers reach their size
+  for (auto _ : state) benchmark::DoNotOptimize(s.step());
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(s.particles().size()));
+  state.counters["particles"] = static_cast<double>(s.particles().size());
+  state.counters["neighbors"] = s.last_stats().avg_neighbors;
+  state.counters["bytes_per_particle"] = s.memory_bytes_per_particle();
+  state.counters["threads"] = s.threads();
+}
+
+// Binning, counting sort, and one pass that visits every neighbour within h.
+void BM_NeighborSearch(benchmark::State& state) {
+  const sph::Scene scene = lattice_scene(state.range(0));
+  auto seeded = sph::seed_particles(scene, scene.params);
+  const sph::ParticleState& p = seeded.value();
+  const auto n = static_cast<long>(p.size());
+  const float h = static_cast<float>(scene.params.smoothing_length());
+  const float h2 = h * h;
+  sph::NeighborGrid grid;
+  grid.configure(scene.domain, h);
+  std::vector<float> x(p.size()), y(p.size()), z(p.size());
+  uint64_t total = 0;
+  for (auto _ : state) {
+    grid.build(p.x.data(), p.y.data(), p.z.data(), p.size());
+    const auto order = grid.order();
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < n; ++k) {
+      x[k] = p.x[order[k]];
+      y[k] = p.y[order[k]];
+      z[k] = p.z[order[k]];
+    }
+    uint64_t count = 0;
+#pragma omp parallel for schedule(static) reduction(+ : count)
+    for (long i = 0; i < n; ++i) {
+      sph::NeighborGrid::Range rows[sph::NeighborGrid::kMaxRows];
+      const int nr = grid.neighbor_rows(grid.cell_of_slot(i), rows);
+      int c = 0;
+      for (int r = 0; r < nr; ++r) {
+#pragma omp simd reduction(+ : c)
+        for (uint32_t j = rows[r].begin; j < rows[r].end; ++j) {
+          const float dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+          c += dx * dx + dy * dy + dz * dz < h2 ? 1 : 0;
+        }
+      }
+      count += static_cast<uint64_t>(c - 1);
+    }
+    total = count;
+    benchmark::DoNotOptimize(total);
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["particles"] = static_cast<double>(n);
+  state.counters["neighbors"] = static_cast<double>(total) / static_cast<double>(n);
+}
+
+}  // namespace
+
+BENCHMARK(BM_FullStep)
+    ->Arg(10'000)
+    ->Arg(30'000)
+    ->Arg(100'000)
+    ->Arg(300'000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_NeighborSearch)
+    ->Arg(10'000)
+    ->Arg(30'000)
+    ->Arg(100'000)
+    ->Arg(300'000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+BENCHMARK_MAIN();

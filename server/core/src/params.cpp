@@ -1,0 +1,327 @@
+#include "sph/params.h"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace sph {
+namespace {
+
+constexpr std::array<std::string_view, 1> kSolverChoices = {"muller2003"};
+
+// A declaration plus how to read and write it in Params. Setters receive validated values.
+struct ParamEntry {
+  ParamDecl decl;
+  ParamValue (*get)(const Params&);
+  void (*set)(Params&, const ParamValue&);
+};
+
+template <double Params::*M>
+ParamValue get_number(const Params& p) {
+  return p.*M;
+}
+template <double Params::*M>
+void set_number(Params& p, const ParamValue& v) {
+  p.*M = std::get<double>(v);
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const std::array<ParamEntry, 12>& entries() {
+  static const std::array<ParamEntry, 12> table = {{
+      {{"solver", "", "Pressure solver", ParamType::kChoice, 0, 0, std::string("muller2003"),
+        ParamMutability::kLive, kSolverChoices},
+       [](const Params& p) -> ParamValue { return std::string(solver_name(p.solver)); },
+       [](Params& p, const ParamValue&) { p.solver = SolverKind::kMuller2003; }},
+      {{"particle_spacing",
+        "m",
+        "Lattice spacing of the seeded fluid; sets the particle mass",
+        ParamType::kNumber,
+        0.002,
+        1.0,
+        0.02,
+        ParamMutability::kNeedsReset,
+        {}},
+       get_number<&Params::particle_spacing>,
+       set_number<&Params::particle_spacing>},
+      {{"smoothing_ratio",
+        "",
+        "Smoothing length h as a multiple of the particle spacing",
+        ParamType::kNumber,
+        1.2,
+        4.0,
+        2.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::smoothing_ratio>,
+       set_number<&Params::smoothing_ratio>},
+      {{"rest_density",
+        "kg/m^3",
+        "Rest density rho0 of the fluid",
+        ParamType::kNumber,
+        1.0,
+        1e5,
+        1000.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::rest_density>,
+       set_number<&Params::rest_density>},
+      {{"stiffness",
+        "m^2/s^2",
+        "Gas constant k in p = k (rho - rho0); sound speed is sqrt(k)",
+        ParamType::kNumber,
+        0.01,
+        1e8,
+        1000.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::stiffness>,
+       set_number<&Params::stiffness>},
+      {{"negative_pressure_scale",
+        "",
+        "Factor on negative pressures: 1 = Mueller 2003 exactly, 0 = clamped (free surface)",
+        ParamType::kNumber,
+        0.0,
+        1.0,
+        0.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::negative_pressure_scale>,
+       set_number<&Params::negative_pressure_scale>},
+      {{"viscosity",
+        "Pa s",
+        "Dynamic viscosity mu of the viscosity force",
+        ParamType::kNumber,
+        0.0,
+        1e4,
+        0.5,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::viscosity>,
+       set_number<&Params::viscosity>},
+      {{"gravity",
+        "m/s^2",
+        "Gravitational acceleration (x, y, z)",
+        ParamType::kVec3,
+        -1000.0,
+        1000.0,
+        Vec3{0.0, -9.81, 0.0},
+        ParamMutability::kLive,
+        {}},
+       [](const Params& p) -> ParamValue { return p.gravity; },
+       [](Params& p, const ParamValue& v) { p.gravity = std::get<Vec3>(v); }},
+      {{"time_step",
+        "s",
+        "Time step of the integrator",
+        ParamType::kNumber,
+        1e-6,
+        0.05,
+        4e-4,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::time_step>,
+       set_number<&Params::time_step>},
+      {{"wall_restitution",
+        "",
+        "Fraction of the normal speed kept when a particle hits a wall",
+        ParamType::kNumber,
+        0.0,
+        1.0,
+        0.3,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::wall_restitution>,
+       set_number<&Params::wall_restitution>},
+      {{"particle_mass",
+        "kg",
+        "Mass of one particle, rho0 * spacing^3 (derived)",
+        ParamType::kNumber,
+        0.0,
+        kInf,
+        8e-3,
+        ParamMutability::kReadOnly,
+        {}},
+       [](const Params& p) -> ParamValue { return p.particle_mass(); },
+       nullptr},
+      {{"smoothing_length",
+        "m",
+        "Smoothing length h = ratio * spacing (derived)",
+        ParamType::kNumber,
+        0.0,
+        kInf,
+        0.04,
+        ParamMutability::kReadOnly,
+        {}},
+       [](const Params& p) -> ParamValue { return p.smoothing_length(); },
+       nullptr},
+  }};
+  return table;
+}
+
+const std::array<ParamDecl, 12>& decls() {
+  static const std::array<ParamDecl, 12> table = [] {
+    std::array<ParamDecl, 12> out{};
+    for (size_t i = 0; i < out.size(); ++i) out[i] = entries()[i].decl;
+    return out;
+  }();
+  return table;
+}
+
+const ParamEntry* find_entry(std::string_view name) {
+  for (const auto& e : entries()) {
+    if (e.decl.name == name) return &e;
+  }
+  return nullptr;
+}
+
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string range_text(const ParamDecl& d) {
+  std::string s = "[" + format_number(d.min) + ", " + format_number(d.max) + "]";
+  if (!d.unit.empty()) s += " " + std::string(d.unit);
+  return s;
+}
+
+Error param_error(ErrorCode code, const ParamDecl& d, const std::string& what) {
+  return Error{code, "parameter '" + std::string(d.name) + "': " + what, std::string(d.name)};
+}
+
+Status check_number(const ParamDecl& d, double v, const char* component) {
+  const std::string where = component ? std::string(" (component ") + component + ")" : "";
+  if (!std::isfinite(v)) {
+    return param_error(ErrorCode::kInvalidValue, d,
+                       "value " + format_number(v) + where + " is not a finite number");
+  }
+  if (v < d.min || v > d.max) {
+    return param_error(ErrorCode::kOutOfRange, d,
+                       "value " + format_number(v) + where + " is outside " + range_text(d));
+  }
+  return Ok{};
+}
+
+Status validate(const ParamDecl& d, const ParamValue& v) {
+  switch (d.type) {
+    case ParamType::kNumber:
+      if (!std::holds_alternative<double>(v)) {
+        return param_error(
+            ErrorCode::kWrongType, d,
+            "expects a number, got " + std::string(v.index() == 1 ? "a vector" : "text"));
+      }
+      return check_number(d, std::get<double>(v), nullptr);
+    case ParamType::kVec3: {
+      if (!std::holds_alternative<Vec3>(v)) {
+        return param_error(
+            ErrorCode::kWrongType, d,
+            "expects a 3-vector, got " + std::string(v.index() == 0 ? "a number" : "text"));
+      }
+      const Vec3& g = std::get<Vec3>(v);
+      for (auto [c, name] : {std::pair{g.x, "x"}, std::pair{g.y, "y"}, std::pair{g.z, "z"}}) {
+        if (auto s = check_number(d, c, name); !s) return s;
+      }
+      return Ok{};
+    }
+    case ParamType::kChoice: {
+      if (!std::holds_alternative<std::string>(v)) {
+        return param_error(ErrorCode::kWrongType, d, "expects one of its choices as text");
+      }
+      const std::string& s = std::get<std::string>(v);
+      std::string allowed;
+      for (auto c : d.choices) {
+        if (c == s) return Ok{};
+        allowed += (allowed.empty() ? "" : ", ") + std::string(c);
+      }
+      return param_error(ErrorCode::kInvalidValue, d,
+                         "value '" + s + "' is not one of {" + allowed + "}");
+    }
+  }
+  return param_error(ErrorCode::kInvalidValue, d, "unsupported type");
+}
+
+}  // namespace
+
+std::string_view solver_name(SolverKind kind) {
+  switch (kind) {
+    case SolverKind::kMuller2003:
+      return "muller2003";
+  }
+  return "unknown";
+}
+
+std::string_view param_type_name(ParamType type) {
+  switch (type) {
+    case ParamType::kNumber:
+      return "number";
+    case ParamType::kVec3:
+      return "vec3";
+    case ParamType::kChoice:
+      return "choice";
+  }
+  return "unknown";
+}
+
+std::string_view param_mutability_name(ParamMutability m) {
+  switch (m) {
+    case ParamMutability::kLive:
+      return "live";
+    case ParamMutability::kNeedsReset:
+      return "reset";
+    case ParamMutability::kReadOnly:
+      return "read-only";
+  }
+  return "unknown";
+}
+
+std::span<const ParamDecl> param_decls() {
+  return decls();
+}
+
+const ParamDecl* find_param(std::string_view name) {
+  for (const ParamDecl& d : decls()) {
+    if (d.name == name) return &d;
+  }
+  return nullptr;
+}
+
+ParamValue get_param(const Params& params, const ParamDecl& decl) {
+  const ParamEntry* e = find_entry(decl.name);
+  assert(e != nullptr);
+  return e->get(params);
+}
+
+std::string format_param_value(const ParamValue& value) {
+  if (const double* d = std::get_if<double>(&value)) return format_number(*d);
+  if (const Vec3* v = std::get_if<Vec3>(&value)) {
+    return format_number(v->x) + "," + format_number(v->y) + "," + format_number(v->z);
+  }
+  return std::get<std::string>(value);
+}
+
+Result<Params> apply_param_updates(const Params& base, std::span<const ParamUpdate> updates) {
+  Params out = base;
+  for (const ParamUpdate& u : updates) {
+    const ParamEntry* e = find_entry(u.name);
+    if (e == nullptr) {
+      return Error{ErrorCode::kUnknownParam, "unknown parameter '" + u.name + "'", u.name};
+    }
+    if (e->decl.mutability == ParamMutability::kReadOnly) {
+      return param_error(ErrorCode::kReadOnly, e->decl, "is derived and cannot be set");
+    }
+    if (auto s = validate(e->decl, u.value); !s) return s.error();
+    e->set(out, u.value);
+  }
+  return out;
+}
+
+bool needs_reset(const Params& a, const Params& b) {
+  for (const auto& e : entries()) {
+    if (e.decl.mutability == ParamMutability::kNeedsReset && e.get(a) != e.get(b)) return true;
+  }
+  return false;
+}
+
+}  // namespace sph

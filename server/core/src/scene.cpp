@@ -1,0 +1,239 @@
+#include "sph/scene.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace sph {
+namespace {
+
+using nlohmann::json;
+
+// Collects the first error with the path of the field that caused it.
+struct SceneReader {
+  std::string source;
+
+  Error fail(const std::string& field, const std::string& why) const {
+    return Error{ErrorCode::kSceneError, source + ": " + field + ": " + why, field};
+  }
+
+  Result<double> number(const json& j, const std::string& field) const {
+    if (!j.is_number()) return fail(field, "expected a number, got " + std::string(j.type_name()));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) return fail(field, "not a finite number");
+    return v;
+  }
+
+  Result<Vec3> vec3(const json& j, const std::string& field) const {
+    if (!j.is_array() || j.size() != 3) return fail(field, "expected an array of 3 numbers");
+    double c[3];
+    for (size_t i = 0; i < 3; ++i) {
+      auto v = number(j[i], field + "[" + std::to_string(i) + "]");
+      if (!v) return v.error();
+      c[i] = v.value();
+    }
+    return Vec3{c[0], c[1], c[2]};
+  }
+
+  Result<Box> box(const json& j, const std::string& field) const {
+    if (!j.is_object()) return fail(field, "expected an object with min and max");
+    if (!j.contains("min")) return fail(field + ".min", "missing");
+    if (!j.contains("max")) return fail(field + ".max", "missing");
+    auto lo = vec3(j["min"], field + ".min");
+    if (!lo) return lo.error();
+    auto hi = vec3(j["max"], field + ".max");
+    if (!hi) return hi.error();
+    const Vec3 a = lo.value(), b = hi.value();
+    if (!(a.x < b.x && a.y < b.y && a.z < b.z)) {
+      return fail(field, "min must be below max on every axis");
+    }
+    return Box{a, b};
+  }
+
+  Status check_keys(const json& j, const std::string& field,
+                    std::initializer_list<std::string_view> allowed) const {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      bool known = false;
+      for (auto a : allowed) known = known || it.key() == a;
+      if (!known) return fail(field.empty() ? it.key() : field + "." + it.key(), "unknown field");
+    }
+    return Ok{};
+  }
+
+  Result<FluidBlock> block(const json& j, const std::string& field) const {
+    if (!j.is_object()) return fail(field, "expected an object");
+    FluidBlock b;
+    const std::string shape = j.value("shape", std::string("box"));
+    if (j.contains("velocity")) {
+      auto v = vec3(j["velocity"], field + ".velocity");
+      if (!v) return v.error();
+      b.velocity = v.value();
+    }
+    if (shape == "box") {
+      if (auto s = check_keys(j, field, {"shape", "min", "max", "velocity"}); !s) return s.error();
+      auto bx = box(j, field);
+      if (!bx) return bx.error();
+      b.shape = FluidBlock::Shape::kBox;
+      b.box = bx.value();
+    } else if (shape == "sphere") {
+      if (auto s = check_keys(j, field, {"shape", "center", "radius", "velocity"}); !s) {
+        return s.error();
+      }
+      if (!j.contains("center")) return fail(field + ".center", "missing");
+      if (!j.contains("radius")) return fail(field + ".radius", "missing");
+      auto c = vec3(j["center"], field + ".center");
+      if (!c) return c.error();
+      auto r = number(j["radius"], field + ".radius");
+      if (!r) return r.error();
+      if (r.value() <= 0) return fail(field + ".radius", "must be positive");
+      b.shape = FluidBlock::Shape::kSphere;
+      b.center = c.value();
+      b.radius = r.value();
+      b.box = {{b.center.x - b.radius, b.center.y - b.radius, b.center.z - b.radius},
+               {b.center.x + b.radius, b.center.y + b.radius, b.center.z + b.radius}};
+    } else {
+      return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
+    }
+    return b;
+  }
+
+  Result<ParamUpdate> param(const std::string& name, const json& j) const {
+    const std::string field = "params." + name;
+    if (j.is_number()) return ParamUpdate{name, j.get<double>()};
+    if (j.is_string()) return ParamUpdate{name, j.get<std::string>()};
+    if (j.is_array()) {
+      auto v = vec3(j, field);
+      if (!v) return v.error();
+      return ParamUpdate{name, v.value()};
+    }
+    return fail(field, "expected a number, a string or an array of 3 numbers");
+  }
+};
+
+bool inside_block(const FluidBlock& b, double x, double y, double z) {
+  if (b.shape == FluidBlock::Shape::kBox) return b.box.contains(x, y, z);
+  const double dx = x - b.center.x, dy = y - b.center.y, dz = z - b.center.z;
+  return dx * dx + dy * dy + dz * dz <= b.radius * b.radius;
+}
+
+}  // namespace
+
+Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
+  SceneReader r{std::string(source)};
+  json j = json::parse(json_text.begin(), json_text.end(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return r.fail("(document)", "not valid JSON");
+  if (!j.is_object()) return r.fail("(document)", "expected a JSON object");
+  if (auto s = r.check_keys(j, "", {"name", "description", "notes", "domain", "blocks", "params"});
+      !s) {
+    return s.error();
+  }
+
+  Scene scene;
+  if (j.contains("name")) {
+    if (!j["name"].is_string()) return r.fail("name", "expected a string");
+    scene.name = j["name"].get<std::string>();
+  }
+  if (j.contains("description")) {
+    if (!j["description"].is_string()) return r.fail("description", "expected a string");
+    scene.description = j["description"].get<std::string>();
+  }
+  if (!j.contains("domain")) return r.fail("domain", "missing");
+  auto domain = r.box(j["domain"], "domain");
+  if (!domain) return domain.error();
+  scene.domain = domain.value();
+
+  if (!j.contains("blocks")) return r.fail("blocks", "missing");
+  if (!j["blocks"].is_array() || j["blocks"].empty()) {
+    return r.fail("blocks", "expected a non-empty array of fluid blocks");
+  }
+  for (size_t i = 0; i < j["blocks"].size(); ++i) {
+    auto b = r.block(j["blocks"][i], "blocks[" + std::to_string(i) + "]");
+    if (!b) return b.error();
+    scene.blocks.push_back(b.value());
+  }
+
+  if (j.contains("params")) {
+    if (!j["params"].is_object()) return r.fail("params", "expected an object");
+    for (auto it = j["params"].begin(); it != j["params"].end(); ++it) {
+      auto u = r.param(it.key(), it.value());
+      if (!u) return u.error();
+      scene.overrides.push_back(u.value());
+    }
+  }
+  auto params = apply_param_updates(Params{}, scene.overrides);
+  if (!params) {
+    const Error& e = params.error();
+    return r.fail("params." + e.field, e.message);
+  }
+  scene.params = params.value();
+
+  // Seeding once here catches empty or oversized scenes at load time.
+  auto seeded = seed_particles(scene, scene.params);
+  if (!seeded) return r.fail(seeded.error().field, seeded.error().message);
+  return scene;
+}
+
+Result<ParticleState> seed_particles(const Scene& scene, const Params& params) {
+  const double s = params.particle_spacing;
+  const Box& d = scene.domain;
+  const std::string where = scene.name.empty() ? std::string("scene") : scene.name;
+
+  // Upper bound first, so a tiny spacing fails fast instead of allocating gigabytes.
+  double estimate = 0;
+  for (const FluidBlock& b : scene.blocks) {
+    const Vec3 e = b.box.size();
+    estimate += (e.x / s + 1) * (e.y / s + 1) * (e.z / s + 1);
+  }
+  if (estimate > 2.0 * static_cast<double>(kMaxSceneParticles)) {
+    return Error{ErrorCode::kSceneError,
+                 where + ": spacing " + std::to_string(s) + " m would seed about " +
+                     std::to_string(static_cast<long long>(estimate)) + " particles (limit " +
+                     std::to_string(kMaxSceneParticles) + ")",
+                 "particle_spacing"};
+  }
+
+  // One lattice anchored at the domain's corner: overlapping blocks share lattice points, and a
+  // point is seeded by the first block that contains it.
+  // A point must lie a quarter spacing inside the domain: none starts on a wall.
+  const double inset = 0.25 * s;
+  const Box inner{{d.min.x + inset, d.min.y + inset, d.min.z + inset},
+                  {d.max.x - inset, d.max.y - inset, d.max.z - inset}};
+  ParticleState state;
+  for (size_t bi = 0; bi < scene.blocks.size(); ++bi) {
+    const FluidBlock& b = scene.blocks[bi];
+    const auto first = [&](double lo, double origin) {
+      return static_cast<long>(std::ceil((lo - origin) / s - 0.5));
+    };
+    const auto last = [&](double hi, double origin) {
+      return static_cast<long>(std::floor((hi - origin) / s - 0.5));
+    };
+    for (long k = first(b.box.min.z, d.min.z); k <= last(b.box.max.z, d.min.z); ++k) {
+      for (long jy = first(b.box.min.y, d.min.y); jy <= last(b.box.max.y, d.min.y); ++jy) {
+        for (long i = first(b.box.min.x, d.min.x); i <= last(b.box.max.x, d.min.x); ++i) {
+          const double x = d.min.x + (i + 0.5) * s;
+          const double y = d.min.y + (jy + 0.5) * s;
+          const double z = d.min.z + (k + 0.5) * s;
+          if (!inner.contains(x, y, z) || !inside_block(b, x, y, z)) continue;
+          bool earlier = false;
+          for (size_t pj = 0; pj < bi && !earlier; ++pj)
+            earlier = inside_block(scene.blocks[pj], x, y, z);
+          if (earlier) continue;
+          state.push_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z),
+                          static_cast<float>(b.velocity.x), static_cast<float>(b.velocity.y),
+                          static_cast<float>(b.velocity.z));
+        }
+      }
+    }
+    if (state.size() > kMaxSceneParticles) {
+      return Error{ErrorCode::kSceneError,
+                   where + ": more than " + std::to_string(kMaxSceneParticles) + " particles",
+                   "particle_spacing"};
+    }
+  }
+  if (state.size() == 0) {
+    return Error{ErrorCode::kSceneError, where + ": blocks: no particle lies inside the domain",
+                 "blocks"};
+  }
+  return state;
+}
+
+}  // namespace sph

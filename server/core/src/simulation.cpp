@@ -1,0 +1,234 @@
+#include "sph/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+namespace sph {
+
+Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, int threads) {
+  std::unique_ptr<Simulation> sim(new Simulation());
+  sim->scene_ = scene;
+  sim->params_ = scene.params;
+  sim->set_threads(threads);
+  sim->solver_ = make_solver(sim->params_.solver);
+  if (auto s = sim->seed(); !s) return s.error();
+  return sim;
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::set_threads(int threads) {
+  threads_ = threads > 0 ? threads : std::max(1, omp_get_max_threads());
+}
+
+Status Simulation::seed() {
+  auto seeded = seed_particles(scene_, params_);
+  if (!seeded) return seeded.error();
+  state_ = std::move(seeded).value();
+  solver_->resize(state_.size());
+  time_ = 0;
+  steps_ = 0;
+  stats_ = StepStats{};
+  stats_.particles = static_cast<uint32_t>(state_.size());
+  return Ok{};
+}
+
+Status Simulation::reset() {
+  return seed();
+}
+
+Result<Simulation::ParamChange> Simulation::set_params(std::span<const ParamUpdate> updates) {
+  auto next = apply_param_updates(params_, updates);
+  if (!next) return next.error();
+  ParamChange change;
+  change.reset = needs_reset(params_, next.value());
+  if (change.reset) {
+    // Seed first: if the new spacing cannot be seeded, nothing changes.
+    auto seeded = seed_particles(scene_, next.value());
+    if (!seeded) return seeded.error();
+    state_ = std::move(seeded).value();
+    time_ = 0;
+    steps_ = 0;
+    stats_ = StepStats{};
+    stats_.particles = static_cast<uint32_t>(state_.size());
+  }
+  // Switching solvers keeps the particle state.
+  if (next.value().solver != params_.solver || solver_ == nullptr) {
+    solver_ = make_solver(next.value().solver);
+  }
+  solver_->resize(state_.size());
+  params_ = next.value();
+  return change;
+}
+
+void Simulation::sort_by_cell() {
+  // The grid covers the particles' bounding box (within the domain), so a few particles in a
+  // huge domain do not allocate a huge grid; its cell count is bounded by the particle count.
+  const size_t n = state_.size();
+  const Box& d = scene_.domain;
+  float lo[3] = {static_cast<float>(d.max.x), static_cast<float>(d.max.y),
+                 static_cast<float>(d.max.z)};
+  float hi[3] = {static_cast<float>(d.min.x), static_cast<float>(d.min.y),
+                 static_cast<float>(d.min.z)};
+  {
+    const long count = static_cast<long>(n);
+    float lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
+    const float* x = state_.x.data();
+    const float* y = state_.y.data();
+    const float* z = state_.z.data();
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min           \
+                                                                          : lx, ly, lz) \
+    reduction(max                                                                       \
+              : hx, hy, hz)
+    for (long i = 0; i < count; ++i) {
+      // NaN fails every comparison and so widens nothing.
+      lx = x[i] < lx ? x[i] : lx;
+      ly = y[i] < ly ? y[i] : ly;
+      lz = z[i] < lz ? z[i] : lz;
+      hx = x[i] > hx ? x[i] : hx;
+      hy = y[i] > hy ? y[i] : hy;
+      hz = z[i] > hz ? z[i] : hz;
+    }
+    lo[0] = lx, lo[1] = ly, lo[2] = lz, hi[0] = hx, hi[1] = hy, hi[2] = hz;
+  }
+  Box bounds = d;
+  if (lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]) {
+    bounds = {{std::max<double>(lo[0], d.min.x), std::max<double>(lo[1], d.min.y),
+               std::max<double>(lo[2], d.min.z)},
+              {std::min<double>(hi[0], d.max.x), std::min<double>(hi[1], d.max.y),
+               std::min<double>(hi[2], d.max.z)}};
+  }
+  grid_.configure(bounds, params_.smoothing_length(), 2 * n + 1024);
+  grid_.build(state_.x.data(), state_.y.data(), state_.z.data(), n);
+
+  // Permute the persistent arrays into slot order (density, pressure and acceleration are
+  // recomputed every step and need no permuting).
+  const uint32_t* order = grid_.order().data();
+  const long count = static_cast<long>(n);
+  scratch_f_.resize(n);
+  for (std::vector<float>* a :
+       {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz}) {
+    const float* src = a->data();
+    float* dst = scratch_f_.data();
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
+    a->swap(scratch_f_);
+  }
+  scratch_u_.resize(n);
+  {
+    const uint32_t* src = state_.id.data();
+    uint32_t* dst = scratch_u_.data();
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
+    state_.id.swap(scratch_u_);
+  }
+}
+
+const StepStats& Simulation::step() {
+  const auto t0 = std::chrono::steady_clock::now();
+  sort_by_cell();
+  const SolverContext ctx{params_, scene_.domain, grid_, threads_};
+  const SolverStepInfo info = solver_->step(ctx, state_);
+  time_ += info.dt;
+  ++steps_;
+
+  // Statistics and the blow-up guard: fixed blocks of slots summed in parallel, then combined
+  // in block order, so the result is bitwise identical for any thread count.
+  StepStats st;
+  st.dt = info.dt;
+  st.avg_neighbors = info.avg_neighbors;
+  st.particles = static_cast<uint32_t>(state_.size());
+  const size_t n = state_.size();
+  const size_t blocks = (n + kStatsBlock - 1) / kStatsBlock;
+  block_stats_.resize(blocks);
+  const long block_count = static_cast<long>(blocks);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (long b = 0; b < block_count; ++b) {
+    block_stats_[b] = summarize_block(static_cast<size_t>(b) * kStatsBlock,
+                                      std::min(n, static_cast<size_t>(b + 1) * kStatsBlock));
+  }
+  double err_sum = 0, err_max = 0, v2_sum = 0, v2_max = 0;
+  for (const BlockStats& bs : block_stats_) {
+    err_sum += bs.err_sum;
+    err_max = std::max(err_max, bs.err_max);
+    v2_sum += bs.v2_sum;
+    v2_max = std::max(v2_max, bs.v2_max);
+    if (bs.nonfinite && st.nonfinite_count == 0) st.first_nonfinite = bs.first_nonfinite;
+    if (bs.outside && st.outside_count == 0) st.first_outside = bs.first_outside;
+    st.nonfinite_count += bs.nonfinite;
+    st.outside_count += bs.outside;
+  }
+  const size_t finite = n - st.nonfinite_count;
+  st.avg_density_error = finite ? err_sum / finite : 0.0;
+  st.max_density_error = err_max;
+  st.max_speed = std::sqrt(v2_max);
+  st.kinetic_energy = 0.5 * params_.particle_mass() * v2_sum;
+  st.step_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  stats_ = st;
+  return stats_;
+}
+
+Simulation::BlockStats Simulation::summarize_block(size_t begin, size_t end) const {
+  const double inv_rho0 = 1.0 / params_.rest_density;
+  const Box& d = scene_.domain;
+  const float lo[3] = {static_cast<float>(d.min.x), static_cast<float>(d.min.y),
+                       static_cast<float>(d.min.z)};
+  const float hi[3] = {static_cast<float>(d.max.x), static_cast<float>(d.max.y),
+                       static_cast<float>(d.max.z)};
+  BlockStats bs;
+  for (size_t i = begin; i < end; ++i) {
+    const float x = state_.x[i], y = state_.y[i], z = state_.z[i];
+    const float vx = state_.vx[i], vy = state_.vy[i], vz = state_.vz[i];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(vx) ||
+        !std::isfinite(vy) || !std::isfinite(vz)) {
+      if (bs.nonfinite++ == 0) bs.first_nonfinite = state_.id[i];
+      continue;
+    }
+    if (x < lo[0] || x > hi[0] || y < lo[1] || y > hi[1] || z < lo[2] || z > hi[2]) {
+      if (bs.outside++ == 0) bs.first_outside = state_.id[i];
+    }
+    const double err = state_.density[i] * inv_rho0 - 1.0;
+    bs.err_sum += err;
+    bs.err_max = std::max(bs.err_max, std::abs(err));
+    const double v2 = double(vx) * vx + double(vy) * vy + double(vz) * vz;
+    bs.v2_sum += v2;
+    bs.v2_max = std::max(bs.v2_max, v2);
+  }
+  return bs;
+}
+
+uint64_t Simulation::state_hash() const {
+  uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](const void* data, size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const std::vector<float>* a :
+       {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz}) {
+    mix(a->data(), a->size() * sizeof(float));
+  }
+  mix(state_.id.data(), state_.id.size() * sizeof(uint32_t));
+  return h;
+}
+
+double Simulation::memory_bytes_per_particle() const {
+  size_t bytes = 0;
+  for (const std::vector<float>* a :
+       {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz, &state_.ax, &state_.ay,
+        &state_.az, &state_.density, &state_.pressure, &scratch_f_}) {
+    bytes += a->capacity() * sizeof(float);
+  }
+  bytes += (state_.id.capacity() + scratch_u_.capacity()) * sizeof(uint32_t);
+  bytes += grid_.memory_bytes() + solver_->memory_bytes();
+  return state_.size() ? static_cast<double>(bytes) / state_.size() : 0.0;
+}
+
+}  // namespace sph

@@ -1,0 +1,109 @@
+// sph-headless: runs a scene with the core alone and prints one status line a second.
+// Usage: sph-headless [--scene NAME|PATH] [--seconds WALL] [--sim-time T] [--threads N]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "sph/scene_files.h"
+#include "sph/simulation.h"
+
+namespace {
+
+struct Options {
+  std::string scene = "dam_break";
+  double seconds = 0;   // wall-clock limit, 0 = none
+  double sim_time = 0;  // simulated-time limit, 0 = none
+  int threads = 0;
+};
+
+bool parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--help" || a == "-h") return false;
+    if (!has_value) {
+      std::fprintf(stderr, "sph-headless: %s needs a value\n", a.c_str());
+      return false;
+    }
+    const char* v = argv[++i];
+    char* end = nullptr;
+    if (a == "--scene") {
+      o.scene = v;
+      continue;
+    } else if (a == "--seconds") {
+      o.seconds = std::strtod(v, &end);
+    } else if (a == "--sim-time") {
+      o.sim_time = std::strtod(v, &end);
+    } else if (a == "--threads") {
+      o.threads = static_cast<int>(std::strtol(v, &end, 10));
+    } else {
+      std::fprintf(stderr, "sph-headless: unknown option %s\n", a.c_str());
+      return false;
+    }
+    if (end == v || *end != '\0') {
+      std::fprintf(stderr, "sph-headless: %s: '%s' is not a number\n", a.c_str(), v);
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  if (!parse(argc, argv, opt)) {
+    std::fprintf(stderr,
+                 "usage: sph-headless [--scene NAME|PATH] [--seconds WALL] [--sim-time T] "
+                 "[--threads N]\n");
+    return 2;
+  }
+  auto scene = sph::load_scene(opt.scene);
+  if (!scene) {
+    std::fprintf(stderr, "sph-headless: %s\n", scene.error().message.c_str());
+    return 1;
+  }
+  auto created = sph::Simulation::create(scene.value(), opt.threads);
+  if (!created) {
+    std::fprintf(stderr, "sph-headless: %s\n", created.error().message.c_str());
+    return 1;
+  }
+  sph::Simulation& sim = *created.value();
+  std::printf("scene %s: %zu particles, h = %.4g m, dt = %.3g s, %d threads\n",
+              scene.value().name.c_str(), sim.particles().size(), sim.params().smoothing_length(),
+              sim.params().time_step, sim.threads());
+  std::fflush(stdout);
+
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto last_print = start;
+  uint64_t steps_at_print = 0;
+  for (;;) {
+    const sph::StepStats& st = sim.step();
+    if (st.blew_up()) {
+      std::printf("blow-up at step %llu: %u non-finite (first id %u), %u outside (first id %u)\n",
+                  static_cast<unsigned long long>(sim.step_count()), st.nonfinite_count,
+                  st.first_nonfinite, st.outside_count, st.first_outside);
+      return 3;
+    }
+    const auto now = clock::now();
+    const double since = std::chrono::duration<double>(now - last_print).count();
+    const double total = std::chrono::duration<double>(now - start).count();
+    const bool done = (opt.seconds > 0 && total >= opt.seconds) ||
+                      (opt.sim_time > 0 && sim.time() >= opt.sim_time);
+    if (since >= 1.0 || done) {
+      const double steps_per_s = static_cast<double>(sim.step_count() - steps_at_print) / since;
+      std::printf(
+          "steps/s %7.1f | particle-steps/s %.3g | sim time %7.3f s | particles %u | "
+          "avg density error %+.3f%% | max speed %.3f m/s\n",
+          steps_per_s, steps_per_s * st.particles, sim.time(), st.particles,
+          100.0 * st.avg_density_error, st.max_speed);
+      std::fflush(stdout);
+      last_print = now;
+      steps_at_print = sim.step_count();
+    }
+    if (done) return 0;
+  }
+}

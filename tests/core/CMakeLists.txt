@@ -1,0 +1,22 @@
+# Unit tests of the SPH core: physics invariants, the grid, parameters, scenes, determinism.
+add_executable(sph_core_tests
+  kernel_test.cpp
+  neighbor_grid_test.cpp
+  params_test.cpp
+  scene_test.cpp
+  physics_test.cpp
+  determinism_test.cpp
+)
+target_link_libraries(sph_core_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
+target_compile_definitions(sph_core_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
+# Each test is its own CTest entry; the long dam-break run gets a label of its own so the
+# sanitizer build can skip it.
+gtest_discover_tests(sph_core_tests
+  PROPERTIES LABELS core
+  DISCOVERY_TIMEOUT 60
+  )
+
+add_executable(sph_core_slow_tests dam_break_test.cpp)
+target_link_libraries(sph_core_slow_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
+target_compile_definitions(sph_core_slow_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
+gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS "core;slow" TIMEOUT 600 DISCOVERY_TIMEOUT 60)

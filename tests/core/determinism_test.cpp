@@ -1,0 +1,49 @@
+// Same scene, same parameters, same thread count -> bitwise-identical state; and the gather
+// form makes 1 and 2 threads identical too.
+#include <gtest/gtest.h>
+
+#include "sph/simulation.h"
+#include "test_scenes.h"
+
+namespace {
+
+uint64_t run_hash(const sph::Scene& scene, int threads, int steps) {
+  auto sim = sph::Simulation::create(scene, threads);
+  if (!sim) throw std::runtime_error(sim.error().message);
+  for (int i = 0; i < steps; ++i) sim.value()->step();
+  return sim.value()->state_hash();
+}
+
+TEST(Determinism, TwoRunsHashEqual) {
+  const auto scene = sph::test::shipped_scene("tiny");
+  EXPECT_EQ(run_hash(scene, 2, 300), run_hash(scene, 2, 300));
+}
+
+TEST(Determinism, OneAndTwoThreadsHashEqual) {
+  const auto scene = sph::test::shipped_scene("tiny");
+  const uint64_t one = run_hash(scene, 1, 300);
+  EXPECT_EQ(one, run_hash(scene, 2, 300));
+  EXPECT_EQ(one, run_hash(scene, 3, 300));
+}
+
+TEST(Determinism, TwoSimulationsInOneProcessDoNotInteract) {
+  const auto scene = sph::test::shipped_scene("tiny");
+  auto a = sph::Simulation::create(scene, 2);
+  auto b = sph::Simulation::create(scene, 1);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const std::vector<sph::ParamUpdate> other = {{"viscosity", 3.0}};
+  auto c = sph::Simulation::create(scene, 2);
+  ASSERT_TRUE(c.value()->set_params(other).ok());
+  for (int i = 0; i < 200; ++i) {
+    a.value()->step();
+    c.value()->step();  // interleaved, different parameters
+    b.value()->step();
+  }
+  EXPECT_EQ(a.value()->state_hash(), b.value()->state_hash());
+  EXPECT_NE(a.value()->state_hash(), c.value()->state_hash());
+  // Stats are deterministic too.
+  EXPECT_EQ(a.value()->last_stats().avg_density_error, b.value()->last_stats().avg_density_error);
+  EXPECT_EQ(a.value()->last_stats().kinetic_energy, b.value()->last_stats().kinetic_energy);
+}
+
+}  // namespace
