@@ -1,0 +1,28 @@
+# sph-server in a container: build stage with the project's own dependency script, runtime
+# stage with the binaries and scenes, running as a non-root user.
+# Build from the repository root:  docker build -f docker/Dockerfile -t sph-server .
+FROM debian:bookworm AS build
+COPY scripts/install-deps.sh /src/scripts/install-deps.sh
+RUN /src/scripts/install-deps.sh
+COPY . /src
+RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DSPH_BUILD_VIEWER=OFF \
+      -DSPH_BUILD_BENCH=OFF -DSPH_BUILD_TESTS=OFF -DSPH_NATIVE=OFF \
+ && cmake --build /build --target sph-server sphctl
+
+FROM debian:bookworm AS runtime
+RUN apt-get update -qq \
+ && apt-get install -y -qq --no-install-recommends libzmq5 libgomp1 \
+ && rm -rf /var/lib/apt/lists/* \
+ && useradd --system --create-home --uid 10001 sph
+COPY --from=build /build/server/app/sph-server /build/tools/sphctl/sphctl /usr/local/bin/
+COPY scenes /opt/sph/scenes
+ENV SPH_SCENE_DIR=/opt/sph/scenes
+# libgomp's default spin-waiting starves the other threads on a shared, busy host.
+ENV OMP_WAIT_POLICY=passive
+USER sph
+EXPOSE 5555 5556 5557
+# 0.0.0.0 inside the container only, by explicit flags; publish the ports on the host's
+# loopback (see compose.yaml) unless you mean to expose them.
+ENTRYPOINT ["sph-server", "--frames", "tcp://0.0.0.0:5555", "--events", "tcp://0.0.0.0:5556", \
+            "--control", "tcp://0.0.0.0:5557"]
+CMD ["--scene", "dam_break"]

@@ -1,0 +1,23 @@
+# The headless server: the protocol codec (sph_protocol), the server's threads and sockets
+# (sph_server, a library so tests and benchmarks can run a server in-process) and the
+# sph-server program.
+find_package(cppzmq REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(protocol)
+
+add_library(sph_server STATIC
+  server/control_handler.cpp
+  server/io_loop.cpp
+  server/logger.cpp
+  server/server.cpp
+  server/sim_loop.cpp
+  server/wakeup.cpp
+)
+target_include_directories(sph_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(sph_server PUBLIC sph_protocol sph_scene_io cppzmq Threads::Threads
+                      PRIVATE sph_build_flags)
+
+add_executable(sph-server main.cpp cli.cpp)
+target_link_libraries(sph-server PRIVATE sph_server CLI11::CLI11 sph_build_flags)

@@ -1,0 +1,55 @@
+// sph-server: parse the command line, start the server, wait for SIGINT/SIGTERM (or the end
+// of a batch run), stop cleanly and exit 0.
+#include <signal.h>
+
+#include <cstdio>
+#include <ctime>
+
+#include "cli.h"
+#include "sph/server/server.h"
+
+namespace {
+
+// Signals are blocked in every thread (ZeroMQ's included) and taken synchronously here, so
+// no handler runs in the middle of a step.
+sigset_t block_stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return set;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const sigset_t stop_signals = block_stop_signals();
+  auto parsed = sph::server::parse_command_line(argc, argv);
+  if (const int* code = std::get_if<int>(&parsed)) return *code;
+  const auto& options = std::get<sph::server::ServerOptions>(parsed);
+
+  sph::server::Logger log(options.log_level);
+  auto server = sph::server::Server::open(options, log);
+  if (!server) {
+    log.error(server.error().message);
+    return 2;
+  }
+  const auto& ep = server.value()->endpoints();
+  // One machine-readable line on stdout: tests and scripts learn wildcard ports from it.
+  std::printf("sph-server listening frames=%s events=%s control=%s\n", ep.frames.c_str(),
+              ep.events.c_str(), ep.control.c_str());
+  std::fflush(stdout);
+  server.value()->start();
+
+  const timespec poll_interval{0, 50'000'000};
+  while (!server.value()->finished()) {
+    const int sig = sigtimedwait(&stop_signals, nullptr, &poll_interval);
+    if (sig == SIGINT || sig == SIGTERM) {
+      log.info(sig == SIGINT ? "SIGINT: shutting down" : "SIGTERM: shutting down");
+      break;
+    }
+  }
+  server.value()->stop();
+  return 0;
+}

@@ -1,0 +1,67 @@
+#include "sph/protocol/event_codec.h"
+
+#include "sph/protocol/frame_codec.h"
+#include "sph/protocol/param_codec.h"
+#include "sph/protocol/version.h"
+
+namespace sph::protocol {
+
+template <class Body>
+Bytes EventEncoder::finish(flatbuffers::FlatBufferBuilder& fbb, wire::EventBody type,
+                           flatbuffers::Offset<Body> body) {
+  wire::FinishEventBuffer(fbb, wire::CreateEvent(fbb, kProtocolMajor, kProtocolMinor, ++sequence_,
+                                                 wall_clock_ns(), type, body.Union()));
+  return {fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize()};
+}
+
+Bytes EventEncoder::params_changed(const Params& params, uint64_t request_id,
+                                   std::string_view client, bool reset) {
+  flatbuffers::FlatBufferBuilder fbb(1024);
+  const auto values = fbb.CreateVector(encode_all_values(fbb, params));
+  const auto client_off = fbb.CreateString(client);
+  return finish(fbb, wire::EventBody_ParamsChanged,
+                wire::CreateParamsChanged(fbb, values, request_id, client_off, reset));
+}
+
+Bytes EventEncoder::run_state_changed(wire::RunState state, uint64_t step) {
+  flatbuffers::FlatBufferBuilder fbb(128);
+  fbb.ForceDefaults(true);  // Running is 0, the default: send it anyway
+  return finish(fbb, wire::EventBody_RunStateChanged,
+                wire::CreateRunStateChanged(fbb, state, step));
+}
+
+Bytes EventEncoder::scene_loaded(std::string_view name, uint32_t particle_count) {
+  flatbuffers::FlatBufferBuilder fbb(128);
+  const auto n = fbb.CreateString(name);
+  return finish(fbb, wire::EventBody_SceneLoaded, wire::CreateSceneLoaded(fbb, n, particle_count));
+}
+
+Bytes EventEncoder::warning(wire::WarningCode code, std::string_view message, uint64_t step) {
+  flatbuffers::FlatBufferBuilder fbb(256);
+  fbb.ForceDefaults(true);
+  const auto m = fbb.CreateString(message);
+  return finish(fbb, wire::EventBody_Warning, wire::CreateWarning(fbb, code, m, step));
+}
+
+Bytes EventEncoder::stats_update(const RunStats& stats, uint64_t step, double sim_time,
+                                 uint32_t particle_count) {
+  flatbuffers::FlatBufferBuilder fbb(256);
+  const auto s = encode_stats(fbb, stats);
+  return finish(fbb, wire::EventBody_StatsUpdate,
+                wire::CreateStatsUpdate(fbb, s, step, sim_time, particle_count));
+}
+
+Bytes EventEncoder::simulation_reset(uint64_t request_id, uint64_t step) {
+  flatbuffers::FlatBufferBuilder fbb(128);
+  return finish(fbb, wire::EventBody_SimulationReset,
+                wire::CreateSimulationReset(fbb, request_id, step));
+}
+
+const wire::Event* verify_event(std::span<const uint8_t> bytes) {
+  if (bytes.size() < 8 || !wire::EventBufferHasIdentifier(bytes.data())) return nullptr;
+  flatbuffers::Verifier verifier(bytes.data(), bytes.size());
+  if (!wire::VerifyEventBuffer(verifier)) return nullptr;
+  return wire::GetEvent(bytes.data());
+}
+
+}  // namespace sph::protocol

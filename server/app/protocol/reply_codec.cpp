@@ -1,0 +1,27 @@
+#include "sph/protocol/reply_codec.h"
+
+namespace sph::protocol {
+
+Bytes finish_reply(flatbuffers::FlatBufferBuilder& fbb, const ReplyHead& head,
+                   wire::ReplyBody body_type, flatbuffers::Offset<void> body) {
+  const auto message = fbb.CreateString(head.message);
+  const auto field = fbb.CreateString(head.field);
+  wire::FinishControlReplyBuffer(
+      fbb, wire::CreateControlReply(fbb, head.request_id, head.code, message, field,
+                                    head.applied_step, body_type, body));
+  return {fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize()};
+}
+
+Bytes encode_error_reply(uint64_t request_id, const WireError& error, uint64_t applied_step) {
+  flatbuffers::FlatBufferBuilder fbb(256);
+  return finish_reply(fbb, {request_id, error.code, error.message, error.field, applied_step});
+}
+
+const wire::ControlReply* verify_reply(std::span<const uint8_t> bytes) {
+  if (bytes.size() < 8 || !wire::ControlReplyBufferHasIdentifier(bytes.data())) return nullptr;
+  flatbuffers::Verifier verifier(bytes.data(), bytes.size());
+  if (!wire::VerifyControlReplyBuffer(verifier)) return nullptr;
+  return wire::GetControlReply(bytes.data());
+}
+
+}  // namespace sph::protocol

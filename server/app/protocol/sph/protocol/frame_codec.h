@@ -1,0 +1,60 @@
+// Frames: what the simulation thread copies out after a step (FrameSnapshot) and how the I/O
+// thread turns it into one complete, single-part Frame buffer.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "flatbuffers/flatbuffers.h"
+#include "sph/protocol/stats_codec.h"
+#include "sph/vec3.h"
+#include "sph/wire/frame_generated.h"
+
+namespace sph {
+struct ParticleState;
+}
+
+namespace sph::protocol {
+
+// A copy of the particle data taken between two steps. Arrays are in the simulation's slot
+// order; id[] maps slots to seeding index, and the encoder writes particles in seeding order so
+// that index i is the same particle in every frame. Vectors keep their capacity when reused.
+struct FrameSnapshot {
+  uint64_t step = 0;
+  double sim_time = 0;
+  float particle_radius = 0;
+  Box domain;
+  std::string scene;
+  wire::ColorField color_field = wire::ColorField_Speed;
+  RunStats stats;
+  std::vector<float> x, y, z;
+  std::vector<float> color;  // the colour scalar per slot
+  std::vector<uint32_t> id;
+
+  size_t size() const { return x.size(); }
+};
+
+// Copies positions, ids and the requested colour scalar out of a particle state (rest_density
+// turns density into the relative density error rho/rho0 - 1).
+void copy_particles(const ParticleState& state, wire::ColorField field, double rest_density,
+                    FrameSnapshot& out);
+
+struct FrameEncoding {
+  uint64_t sequence = 0;
+  int64_t publish_time_ns = 0;  // CLOCK_REALTIME at encoding
+  bool quantize = false;
+};
+
+// Builds a finished Frame (identifier "SPHF") into fbb, which is cleared first.
+void encode_frame(const FrameSnapshot& snapshot, const FrameEncoding& encoding,
+                  flatbuffers::FlatBufferBuilder& fbb);
+
+// Identifier and Verifier check; nullptr when the buffer is not a valid Frame.
+const wire::Frame* verify_frame(std::span<const uint8_t> bytes);
+
+// Wall-clock time in ns since the Unix epoch (for publish_time_ns and latency measurements).
+int64_t wall_clock_ns();
+
+}  // namespace sph::protocol

@@ -1,0 +1,38 @@
+// Control requests: builders for clients (sphctl, tests, benchmarks) and the server's check of
+// every inbound buffer (identifier, Verifier, a request type this build knows).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sph/params.h"
+#include "sph/protocol/wire_error.h"
+#include "sph/wire/control_request_generated.h"
+
+namespace sph::protocol {
+
+using Bytes = std::vector<uint8_t>;
+
+Bytes encode_hello(uint64_t request_id, std::string_view client_name, uint16_t major = 0,
+                   uint16_t minor = 0);  // 0, 0: this build's version
+Bytes encode_list_params(uint64_t request_id);
+Bytes encode_get_params(uint64_t request_id, std::span<const std::string> names);
+Bytes encode_set_params(uint64_t request_id, std::span<const ParamUpdate> updates);
+Bytes encode_pause(uint64_t request_id);
+Bytes encode_resume(uint64_t request_id);
+Bytes encode_step(uint64_t request_id, uint32_t count);
+Bytes encode_reset(uint64_t request_id);
+Bytes encode_load_scene_name(uint64_t request_id, std::string_view name);
+Bytes encode_load_scene_json(uint64_t request_id, std::string_view json);
+Bytes encode_list_scenes(uint64_t request_id);
+Bytes encode_get_status(uint64_t request_id);
+Bytes encode_set_color_field(uint64_t request_id, wire::ColorField field);
+
+// The verified request, or nullptr with *error set (MALFORMED). The buffer must stay alive and
+// unchanged while the returned pointer is used, and be 8-byte aligned (copy zmq data first).
+const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error);
+
+}  // namespace sph::protocol

@@ -1,0 +1,16 @@
+#include "sph/protocol/stats_codec.h"
+
+namespace sph::protocol {
+
+flatbuffers::Offset<wire::Stats> encode_stats(flatbuffers::FlatBufferBuilder& fbb,
+                                              const RunStats& s) {
+  const double particle_rate = s.steps_per_second * s.step.particles;
+  return wire::CreateStats(
+      fbb, static_cast<float>(s.step.step_ms), static_cast<float>(s.steps_per_second),
+      static_cast<float>(particle_rate), static_cast<float>(s.step.avg_density_error),
+      static_cast<float>(s.step.max_density_error), static_cast<float>(s.step.max_speed),
+      static_cast<float>(s.step.kinetic_energy), static_cast<float>(s.step.avg_neighbors),
+      s.run_state, static_cast<float>(s.step.dt), static_cast<float>(s.realtime_ratio));
+}
+
+}  // namespace sph::protocol

@@ -1,0 +1,36 @@
+#include "sph/protocol/wire_error.h"
+
+namespace sph::protocol {
+
+wire::ErrorCode to_wire(sph::ErrorCode code) {
+  switch (code) {
+    case sph::ErrorCode::kUnknownParam:
+      return wire::ErrorCode_UNKNOWN_PARAM;
+    case sph::ErrorCode::kWrongType:
+      return wire::ErrorCode_WRONG_TYPE;
+    case sph::ErrorCode::kInvalidValue:
+      return wire::ErrorCode_INVALID_VALUE;
+    case sph::ErrorCode::kOutOfRange:
+      return wire::ErrorCode_OUT_OF_RANGE;
+    case sph::ErrorCode::kReadOnly:
+      return wire::ErrorCode_READ_ONLY;
+    case sph::ErrorCode::kSceneError:
+      return wire::ErrorCode_SCENE_ERROR;
+    case sph::ErrorCode::kInvalidState:
+      return wire::ErrorCode_INVALID_STATE;
+  }
+  return wire::ErrorCode_INTERNAL;
+}
+
+WireError to_wire(const sph::Error& error) {
+  return {to_wire(error.code), error.message, error.field};
+}
+
+std::string error_code_name(wire::ErrorCode code) {
+  if (code >= wire::ErrorCode_MIN && code <= wire::ErrorCode_MAX) {
+    return wire::EnumNameErrorCode(code);
+  }
+  return "UNKNOWN(" + std::to_string(static_cast<int>(code)) + ")";
+}
+
+}  // namespace sph::protocol

@@ -1,0 +1,361 @@
+#include "sph/server/control_handler.h"
+
+#include <algorithm>
+#include <exception>
+
+#include "sph/protocol/param_codec.h"
+#include "sph/protocol/version.h"
+#include "sph/scene_files.h"
+
+namespace sph::server {
+namespace {
+
+using protocol::Bytes;
+using protocol::ReplyHead;
+using protocol::WireError;
+
+// More steps than this in one request is surely a typo; it would also hold the reply for hours.
+constexpr uint32_t kMaxStepCount = 10'000'000;
+// Hello names are remembered per routing id for ParamsChanged events; a bound keeps a flood of
+// short-lived clients from growing the map without end.
+constexpr size_t kMaxClientNames = 4096;
+
+WireError make_error(wire::ErrorCode code, std::string message, std::string field = {}) {
+  return {code, std::move(message), std::move(field)};
+}
+
+// Scenes a client may load by name: only those in the scene folder, never a path (a remote
+// client must not make the server read arbitrary files).
+bool is_listed_scene(const std::string& name) {
+  const auto scenes = list_scenes();
+  return std::find(scenes.begin(), scenes.end(), name) != scenes.end();
+}
+
+// The scene a LoadScene names (already checked against the list) or carries inline. The core
+// returns errors as values; should it throw on hostile text anyway, that is a scene error too.
+Result<Scene> read_scene(const wire::LoadScene& req) {
+  try {
+    if (req.json() && req.json()->size() > 0) {
+      return parse_scene(req.json()->string_view(), "<inline scene>");
+    }
+    if (req.name() && req.name()->size() > 0) return sph::load_scene(req.name()->str());
+  } catch (const std::exception& e) {
+    return Error{ErrorCode::kSceneError, std::string("scene rejected: ") + e.what(), ""};
+  }
+  return Error{ErrorCode::kSceneError, "LoadScene needs a name or json", "name"};
+}
+
+}  // namespace
+
+ControlHandler::ControlHandler(const ServerOptions& options, const Endpoints& endpoints,
+                               SimState& state, Channels& channels, protocol::EventEncoder& events,
+                               Logger& log)
+    : options_(options),
+      endpoints_(endpoints),
+      state_(state),
+      channels_(channels),
+      events_(events),
+      log_(log) {}
+
+void ControlHandler::handle(const InboundRequest& in) {
+  // The I/O thread verified the buffer; the payload is unchanged since.
+  const wire::ControlRequest* req = wire::GetControlRequest(in.payload.data());
+  ReplyHead head;
+  head.request_id = req->request_id();
+  head.applied_step = state_.sim->step_count();
+  bool deferred = false;
+  Bytes out;
+  // The core reports a client's mistakes as values; anything thrown is a bug, but it must not
+  // take the server down: it becomes an INTERNAL reply and nothing else changes.
+  try {
+    switch (req->body_type()) {
+      case wire::Request_Hello:
+        out = hello(*req->body_as_Hello(), head, in.envelope);
+        break;
+      case wire::Request_ListParams:
+        out = list_params(head);
+        break;
+      case wire::Request_GetParams:
+        out = get_params(*req->body_as_GetParams(), head);
+        break;
+      case wire::Request_SetParams:
+        out = set_params(*req->body_as_SetParams(), head, in.envelope);
+        break;
+      case wire::Request_Pause:
+        out = pause(head);
+        break;
+      case wire::Request_Resume:
+        out = resume(head);
+        break;
+      case wire::Request_Step:
+        out = step(*req->body_as_Step(), head, in.envelope, deferred);
+        break;
+      case wire::Request_Reset:
+        out = reset(head);
+        break;
+      case wire::Request_LoadScene:
+        out = load_scene(*req->body_as_LoadScene(), head, in.envelope);
+        break;
+      case wire::Request_ListScenes:
+        out = list_scenes(head);
+        break;
+      case wire::Request_GetStatus:
+        out = get_status(head);
+        break;
+      case wire::Request_SetColorField:
+        out = set_color_field(*req->body_as_SetColorField(), head);
+        break;
+      default:
+        out = status_reply(head, make_error(wire::ErrorCode_MALFORMED, "unknown request type"));
+        break;
+    }
+  } catch (const std::exception& e) {
+    log_.error(std::string("request failed: ") + e.what());
+    deferred = false;
+    out = status_reply(
+        head, make_error(wire::ErrorCode_INTERNAL, std::string("internal error: ") + e.what()));
+  }
+  if (!deferred) reply(in.envelope, std::move(out));
+}
+
+void ControlHandler::reply(const Envelope& env, Bytes payload) {
+  channels_.send({OutboundMessage::Kind::kReply, env, std::move(payload)});
+}
+
+void ControlHandler::emit_event(Bytes event) {
+  channels_.send({OutboundMessage::Kind::kEvent, {}, std::move(event)});
+}
+
+void ControlHandler::set_run_state(wire::RunState run_state) {
+  if (state_.run_state == run_state) return;
+  state_.run_state = run_state;
+  state_.stats.run_state = run_state;
+  state_.repace = true;
+  emit_event(events_.run_state_changed(run_state, state_.sim->step_count()));
+}
+
+void ControlHandler::finish_stepping(wire::ErrorCode code, const std::string& message) {
+  state_.steps_remaining = 0;
+  if (state_.pending_step) {
+    ReplyHead head{state_.pending_step->request_id, code, message, {}, state_.sim->step_count()};
+    flatbuffers::FlatBufferBuilder fbb(256);
+    reply(state_.pending_step->envelope, protocol::finish_reply(fbb, head));
+    state_.pending_step.reset();
+  }
+}
+
+std::string ControlHandler::client_name(const Envelope& env) const {
+  if (env.empty()) return {};
+  const auto it = client_names_.find(env.front());
+  return it == client_names_.end() ? std::string() : it->second;
+}
+
+Bytes ControlHandler::status_reply(ReplyHead head, const WireError& e) {
+  head.code = e.code;
+  head.message = e.message;
+  head.field = e.field;
+  flatbuffers::FlatBufferBuilder fbb(256);
+  return protocol::finish_reply(fbb, head);
+}
+
+Bytes ControlHandler::values_reply(ReplyHead head) {
+  Builder fbb(1024);
+  const auto values = fbb.CreateVector(protocol::encode_all_values(fbb, state_.sim->params()));
+  const auto body = wire::CreateParamsReply(fbb, values);
+  return protocol::finish_reply(fbb, head, wire::ReplyBody_ParamsReply, body.Union());
+}
+
+Bytes ControlHandler::hello(const wire::Hello& req, ReplyHead head, const Envelope& env) {
+  if (req.protocol_major() != protocol::kProtocolMajor) {
+    head.code = wire::ErrorCode_UNSUPPORTED_VERSION;
+    head.message = "client speaks protocol " + std::to_string(req.protocol_major()) + "." +
+                   std::to_string(req.protocol_minor()) + ", server speaks " +
+                   std::to_string(protocol::kProtocolMajor) + "." +
+                   std::to_string(protocol::kProtocolMinor);
+  } else if (!env.empty() && req.client_name()) {
+    if (client_names_.size() >= kMaxClientNames) client_names_.clear();
+    client_names_[env.front()] = req.client_name()->str();
+  }
+  // The body travels with an UNSUPPORTED_VERSION reply too: the client learns our version.
+  Builder fbb(4096);
+  const auto name = fbb.CreateString("sph-server");
+  const auto frames = fbb.CreateString(endpoints_.frames);
+  const auto events = fbb.CreateString(endpoints_.events);
+  const auto control = fbb.CreateString(endpoints_.control);
+  const auto decls = fbb.CreateVector(protocol::encode_all_decls(fbb));
+  const auto values = fbb.CreateVector(protocol::encode_all_values(fbb, state_.sim->params()));
+  const auto scene = fbb.CreateString(state_.scene_name);
+  const auto body = wire::CreateHelloReply(
+      fbb, protocol::kProtocolMajor, protocol::kProtocolMinor, name, frames, events, control, decls,
+      values, scene, static_cast<float>(options_.publish_hz), options_.quantize,
+      static_cast<uint32_t>(state_.sim->particles().size()));
+  return protocol::finish_reply(fbb, head, wire::ReplyBody_HelloReply, body.Union());
+}
+
+Bytes ControlHandler::list_params(ReplyHead head) {
+  Builder fbb(4096);
+  const auto decls = fbb.CreateVector(protocol::encode_all_decls(fbb));
+  const auto body = wire::CreateParamDeclsReply(fbb, decls);
+  return protocol::finish_reply(fbb, head, wire::ReplyBody_ParamDeclsReply, body.Union());
+}
+
+Bytes ControlHandler::get_params(const wire::GetParams& req, ReplyHead head) {
+  if (!req.names() || req.names()->size() == 0) return values_reply(head);
+  Builder fbb(1024);
+  protocol::ParamValueOffsets values;
+  for (const flatbuffers::String* n : *req.names()) {
+    const std::string name = n ? n->str() : std::string();
+    const ParamDecl* decl = find_param(name);
+    if (!decl) {
+      return status_reply(head, make_error(wire::ErrorCode_UNKNOWN_PARAM,
+                                           "unknown parameter '" + name + "'", name));
+    }
+    values.push_back(
+        protocol::encode_param_value(fbb, decl->name, get_param(state_.sim->params(), *decl)));
+  }
+  const auto vec = fbb.CreateVector(values);
+  const auto body = wire::CreateParamsReply(fbb, vec);
+  return protocol::finish_reply(fbb, head, wire::ReplyBody_ParamsReply, body.Union());
+}
+
+Bytes ControlHandler::set_params(const wire::SetParams& req, ReplyHead head, const Envelope& env) {
+  std::vector<ParamUpdate> updates;
+  if (auto e = protocol::decode_param_values(req.values(), updates)) return status_reply(head, *e);
+  if (updates.empty()) return values_reply(head);
+  auto change = state_.sim->set_params(updates);
+  if (!change) return status_reply(head, protocol::to_wire(change.error()));
+  const bool was_reset = change.value().reset;
+  if (was_reset) {
+    // The scene was re-seeded: a Step in progress is over.
+    if (state_.run_state == wire::RunState_Stepping) {
+      finish_stepping(wire::ErrorCode_OK, "interrupted: parameters re-seeded the scene");
+      set_run_state(wire::RunState_Paused);
+    }
+    state_.repace = true;
+  }
+  head.applied_step = state_.sim->step_count();
+  head.message = was_reset ? "applied; the scene was re-seeded" : "applied";
+  log_.info("parameters set by " + (client_name(env).empty() ? "a client" : client_name(env)) +
+            (was_reset ? " (re-seeded)" : ""));
+  emit_event(
+      events_.params_changed(state_.sim->params(), head.request_id, client_name(env), was_reset));
+  return values_reply(head);
+}
+
+Bytes ControlHandler::pause(ReplyHead head) {
+  if (state_.run_state == wire::RunState_Stepping) {
+    finish_stepping(wire::ErrorCode_OK, "interrupted by Pause");
+  }
+  set_run_state(wire::RunState_Paused);
+  head.message = "paused";
+  return status_reply(head, {wire::ErrorCode_OK, "paused", {}});
+}
+
+Bytes ControlHandler::resume(ReplyHead head) {
+  if (state_.run_state == wire::RunState_Stepping) {
+    finish_stepping(wire::ErrorCode_OK, "interrupted by Resume");
+  }
+  set_run_state(wire::RunState_Running);
+  return status_reply(head, {wire::ErrorCode_OK, "running", {}});
+}
+
+Bytes ControlHandler::step(const wire::Step& req, ReplyHead head, const Envelope& env,
+                           bool& deferred) {
+  if (state_.run_state != wire::RunState_Paused) {
+    return status_reply(head, make_error(wire::ErrorCode_INVALID_STATE,
+                                         state_.run_state == wire::RunState_Running
+                                             ? "Step needs a paused simulation: send Pause first"
+                                             : "a Step is already in progress"));
+  }
+  if (req.count() == 0) {
+    return status_reply(
+        head, make_error(wire::ErrorCode_INVALID_VALUE, "Step count must be >= 1", "count"));
+  }
+  if (req.count() > kMaxStepCount) {
+    return status_reply(head, make_error(wire::ErrorCode_OUT_OF_RANGE,
+                                         "Step count " + std::to_string(req.count()) + " exceeds " +
+                                             std::to_string(kMaxStepCount),
+                                         "count"));
+  }
+  state_.steps_remaining = req.count();
+  state_.pending_step = PendingStep{env, head.request_id};
+  set_run_state(wire::RunState_Stepping);
+  deferred = true;  // answered by finish_stepping()
+  return {};
+}
+
+Bytes ControlHandler::reset(ReplyHead head) {
+  if (auto s = state_.sim->reset(); !s) return status_reply(head, protocol::to_wire(s.error()));
+  if (state_.run_state == wire::RunState_Stepping) {
+    finish_stepping(wire::ErrorCode_OK, "interrupted by Reset");
+    set_run_state(wire::RunState_Paused);
+  }
+  state_.repace = true;
+  head.applied_step = state_.sim->step_count();
+  emit_event(events_.simulation_reset(head.request_id, head.applied_step));
+  return status_reply(head, {wire::ErrorCode_OK, "reset to the scene's initial state", {}});
+}
+
+Bytes ControlHandler::load_scene(const wire::LoadScene& req, ReplyHead head, const Envelope& env) {
+  if (req.name() && req.name()->size() > 0 && !(req.json() && req.json()->size() > 0) &&
+      !is_listed_scene(req.name()->str())) {
+    return status_reply(
+        head, make_error(wire::ErrorCode_SCENE_ERROR,
+                         "no scene named '" + req.name()->str() + "' (see ListScenes)", "name"));
+  }
+  Result<Scene> scene = read_scene(req);
+  if (!scene) return status_reply(head, protocol::to_wire(scene.error()));
+  auto sim = Simulation::create(scene.value(), options_.threads);
+  if (!sim) return status_reply(head, protocol::to_wire(sim.error()));
+
+  // Only now, with the new simulation built, does anything change.
+  if (state_.run_state == wire::RunState_Stepping) {
+    finish_stepping(wire::ErrorCode_OK, "interrupted by LoadScene");
+    set_run_state(wire::RunState_Paused);
+  }
+  state_.sim = std::move(sim.value());
+  state_.scene_name = scene.value().name;
+  state_.repace = true;
+  head.applied_step = 0;
+  const auto count = static_cast<uint32_t>(state_.sim->particles().size());
+  log_.info("loaded scene '" + state_.scene_name + "' (" + std::to_string(count) + " particles)");
+  emit_event(events_.scene_loaded(state_.scene_name, count));
+  emit_event(events_.params_changed(state_.sim->params(), head.request_id, client_name(env), true));
+  return status_reply(head, {wire::ErrorCode_OK, "loaded scene '" + state_.scene_name + "'", {}});
+}
+
+Bytes ControlHandler::list_scenes(ReplyHead head) {
+  Builder fbb(1024);
+  std::vector<flatbuffers::Offset<flatbuffers::String>> names;
+  for (const auto& s : sph::list_scenes()) names.push_back(fbb.CreateString(s));
+  const auto vec = fbb.CreateVector(names);
+  const auto current = fbb.CreateString(state_.scene_name);
+  const auto body = wire::CreateScenesReply(fbb, vec, current);
+  return protocol::finish_reply(fbb, head, wire::ReplyBody_ScenesReply, body.Union());
+}
+
+Bytes ControlHandler::get_status(ReplyHead head) {
+  Builder fbb(512);
+  fbb.ForceDefaults(true);  // Running and Speed are the defaults: send them anyway
+  const auto scene = fbb.CreateString(state_.scene_name);
+  const auto stats = protocol::encode_stats(fbb, state_.stats);
+  const auto body =
+      wire::CreateStatusReply(fbb, state_.run_state, state_.sim->step_count(), state_.sim->time(),
+                              static_cast<uint32_t>(state_.sim->particles().size()), scene, stats,
+                              state_.color_field, channels_.frames_published.load());
+  return protocol::finish_reply(fbb, head, wire::ReplyBody_StatusReply, body.Union());
+}
+
+Bytes ControlHandler::set_color_field(const wire::SetColorField& req, ReplyHead head) {
+  if (req.field() < wire::ColorField_MIN || req.field() > wire::ColorField_MAX) {
+    return status_reply(
+        head, make_error(wire::ErrorCode_INVALID_VALUE,
+                         "unknown colour field " + std::to_string(int(req.field())), "field"));
+  }
+  state_.color_field = req.field();
+  return status_reply(
+      head,
+      {wire::ErrorCode_OK, std::string("colour by ") + wire::EnumNameColorField(req.field()), {}});
+}
+
+}  // namespace sph::server

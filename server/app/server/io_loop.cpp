@@ -1,0 +1,173 @@
+#include "sph/server/io_loop.h"
+
+#include <chrono>
+
+#include "sph/protocol/reply_codec.h"
+#include "sph/protocol/version.h"
+
+namespace sph::server {
+namespace {
+
+// Frames: a subscriber that falls this many frames behind loses the newest ones (PUB drops,
+// never blocks); each frame is complete, so nothing is lost but time.
+constexpr int kFrameSendHwm = 4;
+constexpr int kEventSendHwm = 1000;
+constexpr int kHeartbeatIvlMs = 1000;
+constexpr int kHeartbeatTimeoutMs = 5000;
+// Inbound messages handled per wake-up before frames and replies get their turn.
+constexpr int kMaxRequestsPerPoll = 64;
+
+void common_options(zmq::socket_t& s) {
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::heartbeat_ivl, kHeartbeatIvlMs);
+  s.set(zmq::sockopt::heartbeat_timeout, kHeartbeatTimeoutMs);
+}
+
+}  // namespace
+
+IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
+    : options_(options),
+      channels_(channels),
+      log_(log),
+      frames_(context_, zmq::socket_type::pub),
+      events_(context_, zmq::socket_type::pub),
+      control_(context_, zmq::socket_type::router) {
+  common_options(frames_);
+  common_options(events_);
+  common_options(control_);
+  frames_.set(zmq::sockopt::sndhwm, kFrameSendHwm);
+  events_.set(zmq::sockopt::sndhwm, kEventSendHwm);
+  control_.set(zmq::sockopt::router_mandatory, 1);
+  control_.set(zmq::sockopt::maxmsgsize, protocol::kMaxRequestBytes);
+}
+
+std::optional<std::string> IoLoop::bind() {
+  struct Target {
+    zmq::socket_t& socket;
+    const std::string& endpoint;
+    const char* flag;
+    std::string& bound;
+  };
+  Target targets[] = {{frames_, options_.frames_endpoint, "--frames", endpoints_.frames},
+                      {events_, options_.events_endpoint, "--events", endpoints_.events},
+                      {control_, options_.control_endpoint, "--control", endpoints_.control}};
+  for (Target& t : targets) {
+    try {
+      t.socket.bind(t.endpoint);
+      t.bound = t.socket.get(zmq::sockopt::last_endpoint);
+    } catch (const zmq::error_t& e) {
+      return std::string("cannot bind ") + t.flag + " endpoint '" + t.endpoint + "': " + e.what();
+    }
+  }
+  return std::nullopt;
+}
+
+void IoLoop::run(const std::atomic<bool>& stop) {
+  zmq::pollitem_t items[] = {{control_.handle(), 0, ZMQ_POLLIN, 0},
+                             {nullptr, channels_.io_wakeup.fd(), ZMQ_POLLIN, 0}};
+  while (!stop.load()) {
+    try {
+      zmq::poll(items, 2, std::chrono::milliseconds(100));
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;
+      log_.error(std::string("poll: ") + e.what());
+      break;
+    }
+    if (items[1].revents & ZMQ_POLLIN) channels_.io_wakeup.drain();
+    if (items[0].revents & ZMQ_POLLIN) receive_requests();
+    send_outbox();
+    send_frame();
+  }
+  // Flush what is queued (final batch frame, last replies); LINGER 0 bounds the wait.
+  send_outbox();
+  send_frame();
+}
+
+void IoLoop::receive_requests() {
+  for (int i = 0; i < kMaxRequestsPerPoll; ++i) {
+    std::vector<zmq::message_t> parts;
+    try {
+      const auto n =
+          zmq::recv_multipart(control_, std::back_inserter(parts), zmq::recv_flags::dontwait);
+      if (!n) return;
+    } catch (const zmq::error_t& e) {
+      log_.debug(std::string("control recv: ") + e.what());
+      return;
+    }
+    handle_request(parts);
+  }
+}
+
+void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
+  // ROUTER gives [identity, (empty delimiter from REQ peers), payload]; replies mirror it.
+  if (parts.size() < 2) return;
+  Envelope envelope;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) envelope.push_back(parts[i].to_string());
+  const zmq::message_t& body = parts.back();
+  // Copied so the Verifier and readers see 8-byte aligned data (small zmq messages are stored
+  // inline and may not be).
+  const auto* data = static_cast<const uint8_t*>(body.data());
+  protocol::Bytes payload(data, data + body.size());
+
+  protocol::WireError error;
+  const wire::ControlRequest* req = protocol::verify_request(payload, &error);
+  if (!req) {
+    log_.debug("malformed request (" + std::to_string(payload.size()) +
+               " bytes): " + error.message);
+    send_reply(envelope, protocol::encode_error_reply(0, error));
+    return;
+  }
+  const uint64_t request_id = req->request_id();
+  if (!channels_.requests.push({envelope, std::move(payload)}, kMaxQueuedRequests)) {
+    send_reply(
+        envelope,
+        protocol::encode_error_reply(
+            request_id, {wire::ErrorCode_INTERNAL, "server busy: too many queued requests", {}}));
+  }
+}
+
+void IoLoop::send_reply(const Envelope& envelope, const protocol::Bytes& payload) {
+  try {
+    for (const std::string& part : envelope) {
+      control_.send(zmq::buffer(part), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+    }
+    control_.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+  } catch (const zmq::error_t& e) {
+    // ROUTER_MANDATORY: the client went away (EHOSTUNREACH) or is not reading (EAGAIN).
+    log_.debug(std::string("reply dropped: ") + e.what());
+  }
+}
+
+void IoLoop::send_outbox() {
+  OutboundMessage m;
+  while (channels_.outbox.try_pop(m)) {
+    if (m.kind == OutboundMessage::Kind::kReply) {
+      send_reply(m.envelope, m.payload);
+    } else {
+      try {
+        events_.send(zmq::buffer(m.payload), zmq::send_flags::dontwait);
+      } catch (const zmq::error_t& e) {
+        log_.debug(std::string("event dropped: ") + e.what());
+      }
+    }
+  }
+}
+
+void IoLoop::send_frame() {
+  if (!channels_.frames.take(snapshot_)) return;
+  protocol::FrameEncoding enc;
+  enc.sequence = ++frame_sequence_;
+  enc.publish_time_ns = protocol::wall_clock_ns();
+  enc.quantize = options_.quantize;
+  protocol::encode_frame(snapshot_, enc, frame_builder_);
+  try {
+    // Single-part, so subscribers may use ZMQ_CONFLATE.
+    frames_.send(zmq::buffer(frame_builder_.GetBufferPointer(), frame_builder_.GetSize()),
+                 zmq::send_flags::dontwait);
+    channels_.frames_published.fetch_add(1);
+  } catch (const zmq::error_t& e) {
+    log_.debug(std::string("frame dropped: ") + e.what());
+  }
+}
+
+}  // namespace sph::server

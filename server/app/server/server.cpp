@@ -1,0 +1,51 @@
+#include "sph/server/server.h"
+
+#include "sph/scene_files.h"
+
+namespace sph::server {
+
+Server::Server(const ServerOptions& options, Logger& log) : options_(options), log_(log) {}
+
+Server::~Server() {
+  stop();
+}
+
+Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logger& log) {
+  std::unique_ptr<Server> server(new Server(options, log));
+  auto scene = load_scene(options.scene);
+  if (!scene) return scene.error();
+  auto sim = Simulation::create(scene.value(), options.threads);
+  if (!sim) return sim.error();
+
+  server->io_loop_ = std::make_unique<IoLoop>(server->options_, server->channels_, log);
+  if (auto failed = server->io_loop_->bind()) {
+    return Error{ErrorCode::kInvalidState, *failed, "endpoint"};
+  }
+  SimState state;
+  state.sim = std::move(sim.value());
+  state.scene_name = scene.value().name;
+  state.run_state = options.start_paused && options.batch_steps == 0 ? wire::RunState_Paused
+                                                                     : wire::RunState_Running;
+  server->sim_loop_ = std::make_unique<SimLoop>(server->options_, server->io_loop_->endpoints(),
+                                                std::move(state), server->channels_, log);
+  return server;
+}
+
+void Server::start() {
+  io_thread_ = std::thread([this] { io_loop_->run(stop_); });
+  sim_thread_ = std::thread([this] {
+    sim_loop_->run(stop_);
+    // Batch mode ends the loop by itself; the I/O thread flushes the final frame on its way out.
+    channels_.io_wakeup.notify();
+  });
+}
+
+void Server::stop() {
+  stop_.store(true);
+  channels_.requests.interrupt();
+  channels_.io_wakeup.notify();
+  if (sim_thread_.joinable()) sim_thread_.join();
+  if (io_thread_.joinable()) io_thread_.join();
+}
+
+}  // namespace sph::server

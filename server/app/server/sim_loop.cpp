@@ -1,0 +1,190 @@
+#include "sph/server/sim_loop.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <string>
+
+namespace sph::server {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Realtime pacing gives up catching up past this lag (the machine is too slow): it re-anchors
+// instead of bursting.
+constexpr double kMaxPacingLagS = 0.1;
+// While paused, the loop still wakes for the next frame to publish; and at least this often.
+constexpr auto kMaxIdleWait = 100ms;
+
+std::string format_status(const SimState& s) {
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%-8s step %-9" PRIu64
+                " t %8.3f s  %7.0f steps/s  %5.2fx realtime  "
+                "rho err %5.2f%%  %u particles",
+                wire::EnumNameRunState(s.run_state), s.sim->step_count(), s.sim->time(),
+                s.stats.steps_per_second, s.stats.realtime_ratio,
+                100.0 * s.stats.step.max_density_error,
+                static_cast<unsigned>(s.sim->particles().size()));
+  return line;
+}
+
+}  // namespace
+
+SimLoop::SimLoop(const ServerOptions& options, const Endpoints& endpoints, SimState state,
+                 Channels& channels, Logger& log)
+    : options_(options),
+      state_(std::move(state)),
+      channels_(channels),
+      log_(log),
+      handler_(options_, endpoints, state_, channels_, events_, log_),
+      publish_period_(std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(1.0 / options.publish_hz))) {}
+
+void SimLoop::run(const std::atomic<bool>& stop) {
+  const auto now = Clock::now();
+  next_publish_ = now;
+  tick_wall_ = now;
+  start_wall_ = now;
+  next_progress_ = now;
+  state_.repace = true;
+  state_.stats.run_state = state_.run_state;
+  handler_.emit_event(events_.scene_loaded(state_.scene_name,
+                                           static_cast<uint32_t>(state_.sim->particles().size())));
+
+  while (!stop.load()) {
+    drain_requests();
+    if (state_.repace) {
+      pace_wall0_ = Clock::now();
+      pace_sim0_ = state_.sim->time();
+      state_.repace = false;
+    }
+    const bool stepping = state_.run_state == wire::RunState_Stepping;
+    const bool running = state_.run_state == wire::RunState_Running;
+    auto wake_at = next_publish_;
+    if (running && options_.pace == Pace::kRealtime) {
+      const auto due = next_step_due();
+      if (Clock::now() < due) {
+        wake_at = std::min(wake_at, due);
+      } else {
+        step_once();
+        wake_at = Clock::now();
+      }
+    } else if (running || stepping) {
+      step_once();  // Step{n} always runs flat out
+      wake_at = Clock::now();
+    }
+    if (batch_done_.load()) break;
+
+    const auto t = Clock::now();
+    if (t >= next_publish_) publish_frame();
+    if (t - tick_wall_ >= 1s) tick_second(t);
+    if (options_.batch_steps > 0 && t >= next_progress_) show_progress(t);
+    // Sleep (paused, or ahead of the wall clock) until the next thing to do or a request.
+    if (wake_at > Clock::now()) {
+      channels_.requests.wait_until(std::min(wake_at, Clock::now() + kMaxIdleWait));
+    }
+  }
+  if (state_.pending_step) handler_.finish_stepping(wire::ErrorCode_INTERNAL, "server stopping");
+  log_.clear_status();
+}
+
+SimLoop::Clock::time_point SimLoop::next_step_due() const {
+  const double ahead = state_.sim->time() - pace_sim0_;
+  return pace_wall0_ +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ahead));
+}
+
+void SimLoop::drain_requests() {
+  InboundRequest request;
+  while (channels_.requests.try_pop(request)) handler_.handle(request);
+}
+
+void SimLoop::step_once() {
+  const StepStats& st = state_.sim->step();
+  state_.stats.step = st;
+  ++total_steps_;
+  total_sim_time_ += st.dt;
+
+  if (options_.pace == Pace::kRealtime && state_.run_state == wire::RunState_Running) {
+    const double lag = std::chrono::duration<double>(Clock::now() - next_step_due()).count();
+    if (lag > kMaxPacingLagS) state_.repace = true;
+  }
+
+  if (st.blew_up()) {
+    // Garbage in, garbage out: stop stepping and tell everyone rather than run on.
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "simulation blew up at step %" PRIu64
+                  ": %u non-finite particles (first id %u), %u outside the domain (first id "
+                  "%u); paused",
+                  state_.sim->step_count(), st.nonfinite_count, st.first_nonfinite,
+                  st.outside_count, st.first_outside);
+    log_.warn(msg);
+    if (state_.pending_step) handler_.finish_stepping(wire::ErrorCode_INVALID_STATE, msg);
+    handler_.emit_event(events_.warning(wire::WarningCode_BlowUp, msg, state_.sim->step_count()));
+    handler_.set_run_state(wire::RunState_Paused);
+  } else if (state_.run_state == wire::RunState_Stepping && --state_.steps_remaining == 0) {
+    handler_.finish_stepping(wire::ErrorCode_OK, "stepped");
+    handler_.set_run_state(wire::RunState_Paused);
+  }
+
+  if (options_.batch_steps > 0 && state_.sim->step_count() >= options_.batch_steps) {
+    publish_frame();  // the final state
+    show_progress(Clock::now());
+    batch_done_.store(true);
+  }
+}
+
+void SimLoop::publish_frame() {
+  const Simulation& sim = *state_.sim;
+  snapshot_.step = sim.step_count();
+  snapshot_.sim_time = sim.time();
+  snapshot_.particle_radius = static_cast<float>(sim.particle_radius());
+  snapshot_.domain = sim.domain();
+  snapshot_.scene = state_.scene_name;
+  snapshot_.stats = state_.stats;
+  protocol::copy_particles(sim.particles(), state_.color_field, sim.params().rest_density,
+                           snapshot_);
+  channels_.frames.put(snapshot_);
+  channels_.io_wakeup.notify();
+  // Keep the cadence, but never publish a burst to catch up after a slow step.
+  next_publish_ += publish_period_;
+  const auto now = Clock::now();
+  if (next_publish_ < now) next_publish_ = now + publish_period_;
+}
+
+void SimLoop::tick_second(Clock::time_point now) {
+  const double wall = std::chrono::duration<double>(now - tick_wall_).count();
+  state_.stats.steps_per_second = static_cast<double>(total_steps_ - tick_steps_) / wall;
+  state_.stats.realtime_ratio = (total_sim_time_ - tick_sim_time_) / wall;
+  state_.stats.run_state = state_.run_state;
+  tick_wall_ = now;
+  tick_steps_ = total_steps_;
+  tick_sim_time_ = total_sim_time_;
+
+  const Simulation& sim = *state_.sim;
+  handler_.emit_event(events_.stats_update(state_.stats, sim.step_count(), sim.time(),
+                                           static_cast<uint32_t>(sim.particles().size())));
+  if (options_.console && options_.batch_steps == 0) log_.status(format_status(state_));
+}
+
+void SimLoop::show_progress(Clock::time_point now) {
+  next_progress_ = now + 250ms;
+  if (!options_.console) return;
+  const double done = static_cast<double>(state_.sim->step_count());
+  const double total = static_cast<double>(options_.batch_steps);
+  const double frac = std::clamp(done / total, 0.0, 1.0);
+  const double elapsed = std::chrono::duration<double>(now - start_wall_).count();
+  const double eta = frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(frac * kWidth);
+  char line[256];
+  std::snprintf(line, sizeof line, "[%.*s%.*s] %5.1f%%  %" PRIu64 "/%" PRIu64 "  ETA %6.1f s",
+                filled, "##############################", kWidth - filled,
+                "..............................", 100.0 * frac, state_.sim->step_count(),
+                options_.batch_steps, eta);
+  log_.status(line);
+}
+
+}  // namespace sph::server

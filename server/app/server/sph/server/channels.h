@@ -1,0 +1,49 @@
+// What the simulation thread and the I/O thread share: two queues, the frame mailbox and the
+// eventfd that wakes the I/O thread. Nothing else crosses between them.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sph/protocol/frame_codec.h"
+#include "sph/protocol/request_codec.h"
+#include "sph/server/blocking_queue.h"
+#include "sph/server/latest_mailbox.h"
+#include "sph/server/wakeup.h"
+
+namespace sph::server {
+
+// The ROUTER's routing frames (identity, and the empty delimiter of a REQ peer), kept as
+// bytes so the simulation thread never sees a zmq type.
+using Envelope = std::vector<std::string>;
+
+struct InboundRequest {
+  Envelope envelope;
+  protocol::Bytes payload;  // a verified ControlRequest
+};
+
+struct OutboundMessage {
+  enum class Kind { kReply, kEvent } kind = Kind::kEvent;
+  Envelope envelope;  // replies only
+  protocol::Bytes payload;
+};
+
+// Requests waiting for the simulation thread beyond this are answered "busy" by the I/O thread.
+inline constexpr size_t kMaxQueuedRequests = 256;
+
+struct Channels {
+  BlockingQueue<InboundRequest> requests;  // I/O -> simulation
+  BlockingQueue<OutboundMessage> outbox;   // simulation -> I/O (replies, events)
+  LatestMailbox<protocol::FrameSnapshot> frames;
+  Wakeup io_wakeup;
+  std::atomic<uint64_t> frames_published{0};
+
+  void send(OutboundMessage message) {
+    outbox.push(std::move(message));
+    io_wakeup.notify();
+  }
+};
+
+}  // namespace sph::server

@@ -1,0 +1,64 @@
+// Applies one verified control request to the simulation thread's state, between two steps,
+// and queues exactly one reply (now, or for Step when its steps are done) plus any events.
+// A request that fails changes nothing.
+#pragma once
+
+#include <string>
+#include <unordered_map>
+
+#include "sph/protocol/event_codec.h"
+#include "sph/protocol/reply_codec.h"
+#include "sph/server/channels.h"
+#include "sph/server/endpoints.h"
+#include "sph/server/logger.h"
+#include "sph/server/server_options.h"
+#include "sph/server/sim_state.h"
+
+namespace sph::server {
+
+class ControlHandler {
+ public:
+  ControlHandler(const ServerOptions& options, const Endpoints& endpoints, SimState& state,
+                 Channels& channels, protocol::EventEncoder& events, Logger& log);
+
+  void handle(const InboundRequest& request);
+
+  // Called by the loop: the Step in progress ended (done, interrupted or blown up).
+  void finish_stepping(wire::ErrorCode code, const std::string& message);
+  void emit_event(protocol::Bytes event);
+  void set_run_state(wire::RunState state);
+
+ private:
+  using Builder = flatbuffers::FlatBufferBuilder;
+  protocol::Bytes hello(const wire::Hello& req, protocol::ReplyHead head, const Envelope& env);
+  protocol::Bytes list_params(protocol::ReplyHead head);
+  protocol::Bytes get_params(const wire::GetParams& req, protocol::ReplyHead head);
+  protocol::Bytes set_params(const wire::SetParams& req, protocol::ReplyHead head,
+                             const Envelope& env);
+  protocol::Bytes pause(protocol::ReplyHead head);
+  protocol::Bytes resume(protocol::ReplyHead head);
+  protocol::Bytes step(const wire::Step& req, protocol::ReplyHead head, const Envelope& env,
+                       bool& deferred);
+  protocol::Bytes reset(protocol::ReplyHead head);
+  protocol::Bytes load_scene(const wire::LoadScene& req, protocol::ReplyHead head,
+                             const Envelope& env);
+  protocol::Bytes list_scenes(protocol::ReplyHead head);
+  protocol::Bytes get_status(protocol::ReplyHead head);
+  protocol::Bytes set_color_field(const wire::SetColorField& req, protocol::ReplyHead head);
+
+  // A reply without a body: OK with a message, or an error.
+  protocol::Bytes status_reply(protocol::ReplyHead head, const protocol::WireError& e);
+  protocol::Bytes values_reply(protocol::ReplyHead head);
+  void reply(const Envelope& env, protocol::Bytes payload);
+  std::string client_name(const Envelope& env) const;
+
+  const ServerOptions& options_;
+  const Endpoints& endpoints_;
+  SimState& state_;
+  Channels& channels_;
+  protocol::EventEncoder& events_;
+  Logger& log_;
+  std::unordered_map<std::string, std::string> client_names_;  // routing id -> Hello name
+};
+
+}  // namespace sph::server

@@ -1,0 +1,45 @@
+// sph-server in one object: loads the scene, binds the sockets, runs the simulation thread and
+// the I/O thread, and stops them. The program (main.cpp), tests and benchmarks all use it.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "sph/result.h"
+#include "sph/server/channels.h"
+#include "sph/server/io_loop.h"
+#include "sph/server/logger.h"
+#include "sph/server/server_options.h"
+#include "sph/server/sim_loop.h"
+
+namespace sph::server {
+
+class Server {
+ public:
+  // Loads the scene and binds every endpoint; an error names the scene or the endpoint.
+  static Result<std::unique_ptr<Server>> open(const ServerOptions& options, Logger& log);
+  ~Server();
+
+  void start();
+  // True once a batch run (--steps) has done its steps.
+  bool finished() const { return sim_loop_->batch_done(); }
+  // Stops both threads and joins them; safe to call twice.
+  void stop();
+  const Endpoints& endpoints() const { return io_loop_->endpoints(); }
+
+ private:
+  Server(const ServerOptions& options, Logger& log);
+
+  ServerOptions options_;
+  Logger& log_;
+  Channels channels_;
+  std::unique_ptr<IoLoop> io_loop_;
+  std::unique_ptr<SimLoop> sim_loop_;
+  std::atomic<bool> stop_{false};
+  std::thread sim_thread_;
+  std::thread io_thread_;
+};
+
+}  // namespace sph::server

@@ -1,0 +1,32 @@
+// Everything the command line decides, as plain data (cli.cpp fills it, tests and benchmarks
+// build it directly).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sph/server/logger.h"
+
+namespace sph::server {
+
+enum class Pace {
+  kRealtime,  // simulated time follows the wall clock (never faster)
+  kMax,       // step as fast as the machine allows
+};
+
+struct ServerOptions {
+  std::string scene = "dam_break";  // a name from the scene folder, or a path
+  std::string frames_endpoint = "tcp://127.0.0.1:5555";
+  std::string events_endpoint = "tcp://127.0.0.1:5556";
+  std::string control_endpoint = "tcp://127.0.0.1:5557";
+  double publish_hz = 60;
+  int threads = 0;  // OpenMP threads for the solver; 0: OpenMP's default
+  bool start_paused = false;
+  uint64_t batch_steps = 0;  // > 0: run this many steps, then exit (batch mode)
+  Pace pace = Pace::kRealtime;
+  bool quantize = false;  // frames carry ushort positions and colours
+  LogLevel log_level = LogLevel::kInfo;
+  bool console = true;  // status line / progress bar when stderr is a terminal
+};
+
+}  // namespace sph::server

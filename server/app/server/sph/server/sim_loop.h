@@ -1,0 +1,61 @@
+// The simulation thread: applies queued requests between steps, steps (paced to the wall clock
+// or flat out), hands the newest frame to the I/O thread at the publish rate, and reports
+// stats, blow-ups and progress. It owns the Simulation; it never touches a socket.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+
+#include "sph/protocol/event_codec.h"
+#include "sph/server/channels.h"
+#include "sph/server/control_handler.h"
+#include "sph/server/endpoints.h"
+#include "sph/server/logger.h"
+#include "sph/server/server_options.h"
+#include "sph/server/sim_state.h"
+
+namespace sph::server {
+
+class SimLoop {
+ public:
+  SimLoop(const ServerOptions& options, const Endpoints& endpoints, SimState state,
+          Channels& channels, Logger& log);
+
+  // Runs until stop is set or, in batch mode, the requested steps are done.
+  void run(const std::atomic<bool>& stop);
+  bool batch_done() const { return batch_done_.load(); }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void drain_requests();
+  void step_once();
+  void publish_frame();
+  void tick_second(Clock::time_point now);
+  void show_progress(Clock::time_point now);
+  Clock::time_point next_step_due() const;
+
+  const ServerOptions& options_;
+  SimState state_;
+  Channels& channels_;
+  Logger& log_;
+  protocol::EventEncoder events_;
+  ControlHandler handler_;
+  protocol::FrameSnapshot snapshot_;
+  std::atomic<bool> batch_done_{false};
+
+  Clock::duration publish_period_;
+  Clock::time_point next_publish_;
+  // Realtime pacing anchor: sim time pace_sim0_ was reached at wall time pace_wall0_.
+  Clock::time_point pace_wall0_;
+  double pace_sim0_ = 0;
+  // Rate measurement over the last second.
+  Clock::time_point tick_wall_;
+  uint64_t tick_steps_ = 0;   // total_steps_ at the last tick
+  double tick_sim_time_ = 0;  // total_sim_time_ at the last tick
+  uint64_t total_steps_ = 0;  // monotonic, unlike step_count() which Reset zeroes
+  double total_sim_time_ = 0;
+  Clock::time_point start_wall_;
+  Clock::time_point next_progress_;
+};
+
+}  // namespace sph::server

@@ -1,0 +1,34 @@
+// The simulation thread's state: the running simulation and what the control requests steer.
+// Owned by the simulation thread alone; the handler and the loop both work on it.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "sph/protocol/stats_codec.h"
+#include "sph/server/channels.h"
+#include "sph/simulation.h"
+#include "sph/wire/common_generated.h"
+
+namespace sph::server {
+
+// A Step request is answered when its last step is done (or it is interrupted).
+struct PendingStep {
+  Envelope envelope;
+  uint64_t request_id = 0;
+};
+
+struct SimState {
+  std::unique_ptr<Simulation> sim;
+  std::string scene_name;
+  wire::RunState run_state = wire::RunState_Running;
+  uint64_t steps_remaining = 0;  // while Stepping
+  std::optional<PendingStep> pending_step;
+  wire::ColorField color_field = wire::ColorField_Speed;
+  protocol::RunStats stats;
+  bool repace = false;  // pacing must re-anchor (resumed, reset, new scene)
+};
+
+}  // namespace sph::server

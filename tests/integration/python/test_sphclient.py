@@ -1,0 +1,112 @@
+"""The Python client against a real sph-server (spawned on wildcard ports)."""
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+
+from sphclient import Client, ServerError, Timeout
+
+SERVER = os.environ["SPH_SERVER_EXE"]
+EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools", "python",
+                       "examples", "sweep_viscosity.py")
+
+
+class ServerProcess:
+    def __init__(self, *extra):
+        args = [SERVER, "--scene", "tiny", "--threads", "1", "--log-level", "warn",
+                "--frames", "tcp://127.0.0.1:*", "--events", "tcp://127.0.0.1:*",
+                "--control", "tcp://127.0.0.1:*", *extra]
+        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        line = self.proc.stdout.readline().decode()  # the "listening" line comes first
+        m = re.search(r"frames=(\S+) events=(\S+) control=(\S+)", line)
+        if not m:
+            self.stop()
+            raise RuntimeError("server did not start: " + line)
+        self.frames, self.events, self.control = m.groups()
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.proc.stdout.close()
+
+
+class ClientTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.server = ServerProcess()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.stop()
+
+    def client(self, **kw):
+        return Client(control=self.server.control, frames=self.server.frames,
+                      events=self.server.events, timeout_ms=5000, **kw)
+
+    def test_hello_params_set_get(self):
+        with self.client() as c:
+            h = c.hello()
+            self.assertEqual(h["protocol"][0], 1)
+            self.assertEqual(h["scene"], "tiny")
+            self.assertIn("viscosity", c.params())
+            values = c.set(viscosity=0.75, gravity=(0, -5, 0))
+            self.assertEqual(values["viscosity"], 0.75)
+            self.assertEqual(c.get("gravity")["gravity"], (0.0, -5.0, 0.0))
+
+    def test_errors_carry_the_server_code(self):
+        with self.client() as c:
+            for kw, name in [({"viscosity": -1}, "OUT_OF_RANGE"),
+                             ({"viscosity": math.nan}, "INVALID_VALUE"),
+                             ({"no_such": 1}, "UNKNOWN_PARAM"),
+                             ({"viscosity": (1, 2, 3)}, "WRONG_TYPE")]:
+                with self.assertRaises(ServerError) as e:
+                    c.set(**kw)
+                self.assertEqual(e.exception.name, name)
+            with self.assertRaises(ServerError) as e:
+                c.hello(major=99)
+            self.assertEqual(e.exception.name, "UNSUPPORTED_VERSION")
+            with self.assertRaises(ServerError) as e:
+                c.load("no_such_scene")
+            self.assertEqual(e.exception.name, "SCENE_ERROR")
+
+    def test_pause_step_reset_and_frames(self):
+        with self.client() as c:
+            c.pause()
+            self.assertEqual(c.reset(), 0)
+            self.assertEqual(c.step(10), 10)
+            self.assertEqual(c.status()["step"], 10)
+            frame = next(f for f in c.frames(timeout_ms=5000) if f.step == 10)
+            self.assertEqual(frame.positions.shape, (c.status()["particle_count"], 3))
+            self.assertTrue(np.isfinite(frame.positions).all())
+            lo, hi = np.array(frame.domain_min), np.array(frame.domain_max)
+            self.assertTrue(((frame.positions >= lo - 1e-5) & (frame.positions <= hi + 1e-5)).all())
+            c.resume()
+
+    def test_timeout_when_nobody_answers(self):
+        with Client(control="tcp://127.0.0.1:9", timeout_ms=200) as c:
+            with self.assertRaises(Timeout):
+                c.status()
+
+    def test_example_sweep_runs(self):
+        env = dict(os.environ)
+        out = subprocess.run([sys.executable, EXAMPLE, "--control", self.server.control,
+                              "--frames", self.server.frames, "--steps", "20",
+                              "--values", "0.1", "1.0", "-1"],
+                             env=env, capture_output=True, text=True, timeout=60)
+        self.assertEqual(out.returncode, 0, out.stderr)
+        self.assertIn("rejected: OUT_OF_RANGE", out.stdout)
+        self.assertIn("last frame", out.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,170 @@
+// The codec without sockets: round trips and the checks every inbound buffer goes through.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <set>
+
+#include "sph/protocol/event_codec.h"
+#include "sph/protocol/frame_codec.h"
+#include "sph/protocol/param_codec.h"
+#include "sph/protocol/reply_codec.h"
+#include "sph/protocol/request_codec.h"
+#include "sph/protocol/version.h"
+
+namespace sph::protocol {
+namespace {
+
+FrameSnapshot make_snapshot(size_t n) {
+  FrameSnapshot s;
+  s.domain = {{-1, 0, 0}, {1, 2, 0.5}};
+  s.step = 7;
+  s.sim_time = 0.25;
+  s.scene = "unit";
+  for (size_t i = 0; i < n; ++i) {
+    s.x.push_back(-1.f + 2.f * i / n);
+    s.y.push_back(2.f * i / n);
+    s.z.push_back(0.25f);
+    s.color.push_back(static_cast<float>(i));
+    s.id.push_back(static_cast<uint32_t>(n - 1 - i));  // reversed: slots are not seed order
+  }
+  return s;
+}
+
+Bytes to_bytes(const flatbuffers::FlatBufferBuilder& fbb) {
+  return {fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize()};
+}
+
+TEST(FrameCodec, FloatRoundTripInSeedOrder) {
+  const FrameSnapshot s = make_snapshot(100);
+  flatbuffers::FlatBufferBuilder fbb;
+  encode_frame(s, {3, 123, false}, fbb);
+  const Bytes b = to_bytes(fbb);
+  const wire::Frame* f = verify_frame(b);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->sequence(), 3u);
+  EXPECT_EQ(f->step(), 7u);
+  EXPECT_EQ(f->particle_count(), 100u);
+  EXPECT_EQ(f->scene()->str(), "unit");
+  // Slot 0 holds seed particle 99.
+  EXPECT_FLOAT_EQ(f->positions()->Get(3 * 99), s.x[0]);
+  EXPECT_FLOAT_EQ(f->color()->Get(99), s.color[0]);
+  EXPECT_FLOAT_EQ(f->color_min(), 0.f);
+  EXPECT_FLOAT_EQ(f->color_max(), 99.f);
+}
+
+TEST(FrameCodec, QuantizedWithinOneStepOfTheGrid) {
+  const FrameSnapshot s = make_snapshot(1000);
+  flatbuffers::FlatBufferBuilder fbb;
+  encode_frame(s, {1, 0, true}, fbb);
+  const Bytes b = to_bytes(fbb);
+  const wire::Frame* f = verify_frame(b);
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(f->positions(), nullptr);
+  ASSERT_EQ(f->positions_q()->size(), 3000u);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const size_t d = s.id[i];
+    const float x = f->quant_offset()->x() + f->positions_q()->Get(3 * d) * f->quant_scale()->x();
+    const float y =
+        f->quant_offset()->y() + f->positions_q()->Get(3 * d + 1) * f->quant_scale()->y();
+    EXPECT_NEAR(x, s.x[i], f->quant_scale()->x());
+    EXPECT_NEAR(y, s.y[i], f->quant_scale()->y());
+  }
+  // Half the float size or less, at the same particle count.
+  flatbuffers::FlatBufferBuilder fbb2;
+  encode_frame(s, {1, 0, false}, fbb2);
+  EXPECT_LT(fbb.GetSize(), fbb2.GetSize() * 0.55);
+}
+
+TEST(FrameCodec, NonFiniteValuesDoNotBreakEncoding) {
+  FrameSnapshot s = make_snapshot(10);
+  s.x[3] = NAN;
+  s.color[4] = INFINITY;
+  flatbuffers::FlatBufferBuilder fbb;
+  encode_frame(s, {1, 0, true}, fbb);
+  const Bytes b = to_bytes(fbb);
+  ASSERT_NE(verify_frame(b), nullptr);
+  EXPECT_TRUE(std::isfinite(verify_frame(b)->color_max()));
+}
+
+TEST(RequestCodec, VerifiesGoodRequestsAndRejectsEverythingElse) {
+  WireError e;
+  const Bytes good = encode_set_params(9, std::vector<ParamUpdate>{{"viscosity", 1.0}});
+  const wire::ControlRequest* r = verify_request(good, &e);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->request_id(), 9u);
+  EXPECT_EQ(r->body_type(), wire::Request_SetParams);
+
+  EXPECT_EQ(verify_request(Bytes{}, &e), nullptr);
+  EXPECT_EQ(e.code, wire::ErrorCode_MALFORMED);
+  EXPECT_EQ(verify_request(Bytes(good.begin(), good.begin() + good.size() - 4), &e), nullptr);
+  Bytes wrong = good;
+  std::memcpy(wrong.data() + 4, "SPHR", 4);
+  EXPECT_EQ(verify_request(wrong, &e), nullptr);
+  for (int seed = 0; seed < 200; ++seed) {
+    Bytes junk = good;
+    junk[(seed * 7) % junk.size()] ^= static_cast<uint8_t>(seed + 1);
+    verify_request(junk, &e);  // must not crash, whatever it decides
+  }
+}
+
+TEST(ParamCodec, ValuesRoundTrip) {
+  flatbuffers::FlatBufferBuilder fbb;
+  const ParamValue values[] = {0.5, Vec3{1, -2, 3}, std::string("muller2003")};
+  for (const ParamValue& v : values) {
+    fbb.Clear();
+    fbb.Finish(encode_param_value(fbb, "p", v));
+    const auto* w = flatbuffers::GetRoot<wire::ParamValue>(fbb.GetBufferPointer());
+    ParamUpdate u;
+    ASSERT_FALSE(decode_param_value(*w, u).has_value());
+    EXPECT_EQ(u.name, "p");
+    EXPECT_EQ(u.value, v);
+  }
+}
+
+TEST(ParamCodec, EveryDeclarationEncodes) {
+  flatbuffers::FlatBufferBuilder fbb;
+  const auto decls = encode_all_decls(fbb);
+  EXPECT_EQ(decls.size(), param_decls().size());
+}
+
+TEST(ReplyCodec, ErrorReplyCarriesCodeMessageAndId) {
+  const Bytes b = encode_error_reply(5, {wire::ErrorCode_OUT_OF_RANGE, "too big", "viscosity"}, 9);
+  const wire::ControlReply* r = verify_reply(b);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->request_id(), 5u);
+  EXPECT_EQ(r->code(), wire::ErrorCode_OUT_OF_RANGE);
+  EXPECT_EQ(r->message()->str(), "too big");
+  EXPECT_EQ(r->field()->str(), "viscosity");
+  EXPECT_EQ(r->applied_step(), 9u);
+  EXPECT_EQ(verify_event(b), nullptr);  // another channel's identifier
+}
+
+TEST(ErrorCodes, EveryCoreCodeMapsToADistinctWireCode) {
+  const sph::ErrorCode all[] = {sph::ErrorCode::kUnknownParam, sph::ErrorCode::kWrongType,
+                                sph::ErrorCode::kInvalidValue, sph::ErrorCode::kOutOfRange,
+                                sph::ErrorCode::kReadOnly,     sph::ErrorCode::kSceneError,
+                                sph::ErrorCode::kInvalidState};
+  std::set<wire::ErrorCode> seen;
+  for (auto c : all) {
+    const wire::ErrorCode w = to_wire(c);
+    EXPECT_NE(w, wire::ErrorCode_OK);
+    EXPECT_NE(w, wire::ErrorCode_INTERNAL);
+    seen.insert(w);
+  }
+  EXPECT_EQ(seen.size(), std::size(all));
+  EXPECT_EQ(error_code_name(static_cast<wire::ErrorCode>(999)), "UNKNOWN(999)");
+}
+
+TEST(EventCodec, SequenceNumbersIncrease) {
+  EventEncoder enc;
+  const Bytes a = enc.run_state_changed(wire::RunState_Running, 1);
+  const Bytes b = enc.scene_loaded("x", 3);
+  ASSERT_NE(verify_event(a), nullptr);
+  ASSERT_NE(verify_event(b), nullptr);
+  EXPECT_EQ(verify_event(b)->sequence(), verify_event(a)->sequence() + 1);
+  EXPECT_EQ(verify_event(a)->body_as_RunStateChanged()->state(), wire::RunState_Running);
+}
+
+}  // namespace
+}  // namespace sph::protocol

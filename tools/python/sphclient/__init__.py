@@ -1,0 +1,8 @@
+"""Python client for sph-server (ZeroMQ + FlatBuffers).
+
+Needs Debian's python3-zmq, python3-flatbuffers and python3-numpy, and the flatc-generated
+``sph.wire`` modules on PYTHONPATH (``<build>/python``, made by the build).
+"""
+from .client import Client, Frame, ServerError, Timeout, ERROR_NAMES
+
+__all__ = ["Client", "Frame", "ServerError", "Timeout", "ERROR_NAMES"]

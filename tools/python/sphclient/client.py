@@ -1,0 +1,333 @@
+"""Client: requests over REQ with the Lazy Pirate pattern, frames and events over SUB."""
+import dataclasses
+import itertools
+import time
+
+import flatbuffers
+import numpy as np
+import zmq
+
+try:
+    from sph.wire import (ColorField, ControlReply, ControlRequest, ErrorCode, Event,
+                          EventBody, Frame as WireFrame, GetParams, Hello, HelloReply,
+                          LoadScene, ParamDeclsReply, ParamsReply, ParamType, ParamValue,
+                          ProtocolMajor, ProtocolMinor, ReplyBody, Request, ScenesReply,
+                          SetColorField, SetParams, StatusReply, Step, Vec3d)
+    from sph.wire import (ListParams, ListScenes, GetStatus, Pause, Resume, Reset)
+except ImportError as e:  # pragma: no cover
+    raise ImportError("sph.wire not found: add <build>/python (flatc's output) to PYTHONPATH") from e
+
+ERROR_NAMES = {v: k for k, v in vars(ErrorCode.ErrorCode).items() if not k.startswith("_")}
+RUN_STATES = {0: "Running", 1: "Paused", 2: "Stepping"}
+COLOR_FIELDS = {"speed": 0, "density": 1, "pressure": 2, "densityerror": 3}
+
+
+class ServerError(Exception):
+    """The server answered with an error; .code is the ErrorCode number, .name its name."""
+
+    def __init__(self, code, message, field=""):
+        self.code = code
+        self.name = ERROR_NAMES.get(code, "UNKNOWN(%d)" % code)
+        self.message = message
+        self.field = field
+        super().__init__("%s: %s" % (self.name, message))
+
+
+class Timeout(Exception):
+    """No reply within the timeout (the request socket was closed and reopened)."""
+
+
+@dataclasses.dataclass
+class Frame:
+    sequence: int
+    step: int
+    sim_time: float
+    positions: np.ndarray  # (n, 3) float32, in seeding order
+    color: np.ndarray      # (n,) float32
+    color_field: int
+    radius: float
+    domain_min: tuple
+    domain_max: tuple
+    stats: dict
+    publish_time_ns: int
+    scene: str
+
+
+def _str(b):
+    return b.decode() if isinstance(b, bytes) else (b or "")
+
+
+def _stats(s):
+    if s is None:
+        return {}
+    return {"step_ms": s.StepMs(), "steps_per_second": s.StepsPerSecond(),
+            "avg_density_error": s.AvgDensityError(), "max_density_error": s.MaxDensityError(),
+            "max_speed": s.MaxSpeed(), "kinetic_energy": s.KineticEnergy(),
+            "avg_neighbors": s.AvgNeighbors(), "run_state": RUN_STATES.get(s.RunState(), "?"),
+            "dt": s.Dt(), "realtime_ratio": s.RealtimeRatio()}
+
+
+def _value(v):
+    t = v.Type()
+    if t == ParamType.ParamType.Vector3:
+        vec = v.Vector()
+        return (vec.X(), vec.Y(), vec.Z())
+    if t == ParamType.ParamType.Choice:
+        return _str(v.Text())
+    return v.Number()
+
+
+def _values(table, n_fn, get_fn):
+    return {_str(get_fn(i).Name()): _value(get_fn(i)) for i in range(n_fn())}
+
+
+def decode_frame(buf):
+    """A Frame buffer as a Frame (positions dequantized if needed). ValueError if not a Frame."""
+    if len(buf) < 8 or bytes(buf[4:8]) != b"SPHF":
+        raise ValueError("not a Frame")
+    f = WireFrame.Frame.GetRootAs(buf, 0)
+    n = f.ParticleCount()
+    if not f.PositionsIsNone():
+        pos = f.PositionsAsNumpy().reshape(n, 3)
+        color = f.ColorAsNumpy() if not f.ColorIsNone() else np.zeros(n, np.float32)
+    else:
+        q = f.PositionsQAsNumpy().reshape(n, 3).astype(np.float32)
+        sc, off = f.QuantScale(), f.QuantOffset()
+        pos = q * np.array([sc.X(), sc.Y(), sc.Z()], np.float32) + \
+            np.array([off.X(), off.Y(), off.Z()], np.float32)
+        cq = f.ColorQAsNumpy().astype(np.float32) if not f.ColorQIsNone() else np.zeros(n)
+        color = f.ColorMin() + cq / 65535.0 * (f.ColorMax() - f.ColorMin())
+    dmin, dmax = f.DomainMin(), f.DomainMax()
+    return Frame(f.Sequence(), f.Step(), f.SimTime(), pos, color, f.ColorField(),
+                 f.ParticleRadius(), (dmin.X(), dmin.Y(), dmin.Z()),
+                 (dmax.X(), dmax.Y(), dmax.Z()), _stats(f.Stats()), f.PublishTimeNs(),
+                 _str(f.Scene()))
+
+
+class Client:
+    """Client(control="tcp://127.0.0.1:5557", frames=..., events=..., timeout_ms=3000).
+
+    Every method sends one request and returns its result, or raises ServerError carrying the
+    server's error code, or Timeout.
+    """
+
+    def __init__(self, control="tcp://127.0.0.1:5557", frames="tcp://127.0.0.1:5555",
+                 events="tcp://127.0.0.1:5556", timeout_ms=3000, name="sphclient"):
+        self.control_endpoint, self.frames_endpoint, self.events_endpoint = control, frames, events
+        self.timeout_ms = timeout_ms
+        self.name = name
+        self._ctx = zmq.Context()
+        self._ids = itertools.count(1)
+        self._req = None
+        self._open()
+
+    def close(self):
+        if self._req is not None:
+            self._req.close(linger=0)
+        self._ctx.term()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- requests ------------------------------------------------------------------------
+    def _open(self):
+        if self._req is not None:
+            self._req.close(linger=0)
+        self._req = self._ctx.socket(zmq.REQ)
+        self._req.setsockopt(zmq.LINGER, 0)
+        self._req.connect(self.control_endpoint)
+
+    def _request(self, body_type, build_body, check=True):
+        b = flatbuffers.Builder(256)
+        body = build_body(b)
+        rid = next(self._ids)
+        ControlRequest.Start(b)
+        ControlRequest.AddRequestId(b, rid)
+        ControlRequest.AddBodyType(b, body_type)
+        ControlRequest.AddBody(b, body)
+        b.Finish(ControlRequest.End(b), file_identifier=b"SPHQ")
+        self._req.send(bytes(b.Output()))
+        if not self._req.poll(self.timeout_ms):
+            self._open()  # Lazy Pirate: a REQ socket without its reply is stuck; start over
+            raise Timeout("no reply from %s within %d ms" % (self.control_endpoint,
+                                                                self.timeout_ms))
+        buf = self._req.recv()
+        if len(buf) < 8 or buf[4:8] != b"SPHR":
+            raise ServerError(ErrorCode.ErrorCode.MALFORMED, "reply is not a ControlReply")
+        r = ControlReply.ControlReply.GetRootAs(buf, 0)
+        if check and r.Code() != ErrorCode.ErrorCode.OK:
+            raise ServerError(r.Code(), _str(r.Message()), _str(r.Field()))
+        return r
+
+    @staticmethod
+    def _empty(module):
+        def build(b):
+            module.Start(b)
+            return module.End(b)
+        return build
+
+    @staticmethod
+    def _body(r, table_cls):
+        t = table_cls()
+        t.Init(r.Body().Bytes, r.Body().Pos)
+        return t
+
+    def hello(self, major=None, minor=None):
+        """Server version, endpoints, scene, parameter declarations and values (a dict)."""
+        def build(b):
+            name = b.CreateString(self.name)
+            Hello.Start(b)
+            Hello.AddProtocolMajor(b, ProtocolMajor.ProtocolMajor.Value if major is None else major)
+            Hello.AddProtocolMinor(b, ProtocolMinor.ProtocolMinor.Value if minor is None else minor)
+            Hello.AddClientName(b, name)
+            return Hello.End(b)
+        r = self._request(Request.Request.Hello, build)
+        h = self._body(r, HelloReply.HelloReply)
+        return {"protocol": (h.ProtocolMajor(), h.ProtocolMinor()),
+                "frames": _str(h.FramesEndpoint()), "events": _str(h.EventsEndpoint()),
+                "control": _str(h.ControlEndpoint()), "scene": _str(h.Scene()),
+                "particle_count": h.ParticleCount(), "publish_hz": h.PublishHz(),
+                "values": _values(h, h.ValuesLength, h.Values)}
+
+    def params(self):
+        """Parameter declarations: {name: {unit, min, max, description, mutability}}."""
+        r = self._request(Request.Request.ListParams, self._empty(ListParams))
+        p = self._body(r, ParamDeclsReply.ParamDeclsReply)
+        out = {}
+        for i in range(p.ParamsLength()):
+            d = p.Params(i)
+            out[_str(d.Name())] = {"unit": _str(d.Unit()), "min": d.Min(), "max": d.Max(),
+                                   "description": _str(d.Description()),
+                                   "mutability": d.Mutability(),
+                                   "default": _value(d.DefaultValue())}
+        return out
+
+    def get(self, *names):
+        """Current values ({name: value}); all parameters when no name is given."""
+        def build(b):
+            offs = [b.CreateString(n) for n in names]
+            GetParams.StartNamesVector(b, len(offs))
+            for o in reversed(offs):
+                b.PrependUOffsetTRelative(o)
+            vec = b.EndVector()
+            GetParams.Start(b)
+            GetParams.AddNames(b, vec)
+            return GetParams.End(b)
+        r = self._request(Request.Request.GetParams, build)
+        p = self._body(r, ParamsReply.ParamsReply)
+        return _values(p, p.ValuesLength, p.Values)
+
+    def set(self, **values):
+        """Sets parameters in one all-or-nothing batch; returns the effective values."""
+        def build(b):
+            offs = []
+            for name, v in values.items():
+                n = b.CreateString(name)
+                text = b.CreateString(v) if isinstance(v, str) else None
+                ParamValue.Start(b)
+                ParamValue.AddName(b, n)
+                if isinstance(v, str):
+                    ParamValue.AddType(b, ParamType.ParamType.Choice)
+                    ParamValue.AddText(b, text)
+                elif isinstance(v, (tuple, list)):
+                    ParamValue.AddType(b, ParamType.ParamType.Vector3)
+                    ParamValue.AddVector(b, Vec3d.CreateVec3d(b, *map(float, v)))
+                else:
+                    ParamValue.AddType(b, ParamType.ParamType.Number)
+                    ParamValue.AddNumber(b, float(v))
+                offs.append(ParamValue.End(b))
+            SetParams.StartValuesVector(b, len(offs))
+            for o in reversed(offs):
+                b.PrependUOffsetTRelative(o)
+            vec = b.EndVector()
+            SetParams.Start(b)
+            SetParams.AddValues(b, vec)
+            return SetParams.End(b)
+        r = self._request(Request.Request.SetParams, build)
+        p = self._body(r, ParamsReply.ParamsReply)
+        return _values(p, p.ValuesLength, p.Values)
+
+    def pause(self):
+        return self._request(Request.Request.Pause, self._empty(Pause)).AppliedStep()
+
+    def resume(self):
+        return self._request(Request.Request.Resume, self._empty(Resume)).AppliedStep()
+
+    def step(self, n=1):
+        """Advances a paused simulation by n steps; returns once done, with the step reached."""
+        def build(b):
+            Step.Start(b)
+            b.ForceDefaults(True)
+            Step.AddCount(b, n)
+            b.ForceDefaults(False)
+            return Step.End(b)
+        return self._request(Request.Request.Step, build).AppliedStep()
+
+    def reset(self):
+        return self._request(Request.Request.Reset, self._empty(Reset)).AppliedStep()
+
+    def load(self, scene=None, json=None):
+        """Loads a scene by name (from list_scenes()) or from inline JSON text."""
+        def build(b):
+            n = b.CreateString(scene) if scene else None
+            j = b.CreateString(json) if json else None
+            LoadScene.Start(b)
+            if n is not None:
+                LoadScene.AddName(b, n)
+            if j is not None:
+                LoadScene.AddJson(b, j)
+            return LoadScene.End(b)
+        return _str(self._request(Request.Request.LoadScene, build).Message())
+
+    def scenes(self):
+        r = self._request(Request.Request.ListScenes, self._empty(ListScenes))
+        s = self._body(r, ScenesReply.ScenesReply)
+        return [_str(s.Scenes(i)) for i in range(s.ScenesLength())]
+
+    def status(self):
+        r = self._request(Request.Request.GetStatus, self._empty(GetStatus))
+        s = self._body(r, StatusReply.StatusReply)
+        return {"run_state": RUN_STATES.get(s.RunState(), "?"), "step": s.Step(),
+                "sim_time": s.SimTime(), "particle_count": s.ParticleCount(),
+                "scene": _str(s.Scene()), "frames_published": s.FramesPublished(),
+                "stats": _stats(s.Stats())}
+
+    def color(self, field):
+        """Colour frames by 'speed', 'density', 'pressure' or 'densityerror'."""
+        value = COLOR_FIELDS[field.lower()]
+
+        def build(b):
+            SetColorField.Start(b)
+            b.ForceDefaults(True)
+            SetColorField.AddField(b, value)
+            b.ForceDefaults(False)
+            return SetColorField.End(b)
+        self._request(Request.Request.SetColorField, build)
+
+    # -- streams -------------------------------------------------------------------------
+    def frames(self, count=None, timeout_ms=5000, conflate=True):
+        """Yields Frame objects (numpy positions and stats); raises Timeout after timeout_ms of
+        silence. conflate=True keeps only the newest frame if the caller is slower."""
+        sub = self._ctx.socket(zmq.SUB)
+        sub.setsockopt(zmq.LINGER, 0)
+        if conflate:
+            sub.setsockopt(zmq.CONFLATE, 1)
+        sub.setsockopt(zmq.SUBSCRIBE, b"")
+        sub.connect(self.frames_endpoint)
+        try:
+            seen = 0
+            while count is None or seen < count:
+                if not sub.poll(timeout_ms):
+                    raise Timeout("no frame from %s within %d ms" % (self.frames_endpoint,
+                                                                      timeout_ms))
+                try:
+                    frame = decode_frame(sub.recv())
+                except ValueError:
+                    continue
+                seen += 1
+                yield frame
+        finally:
+            sub.close(linger=0)

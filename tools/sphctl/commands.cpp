@@ -1,0 +1,326 @@
+#include "commands.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "exit_codes.h"
+#include "reply_json.h"
+#include "sph/client/control_client.h"
+#include "sph/protocol/event_codec.h"
+#include "sph/protocol/frame_codec.h"
+#include "sph/protocol/request_codec.h"
+
+namespace sph::ctl {
+namespace {
+
+using client::ControlClient;
+using client::Reply;
+using protocol::Bytes;
+
+std::string str(const flatbuffers::String* s) {
+  return s ? s->str() : std::string();
+}
+
+// Sends one request; prints the error (or, with --json, the whole reply) and maps it to an exit
+// code. On success the caller prints the body unless --json already did.
+struct Exchange {
+  int code = kExitOk;
+  Reply reply;
+  const wire::ControlReply* get() const { return reply.get(); }
+};
+
+Exchange send_request(const GlobalOptions& g, const std::function<Bytes(uint64_t)>& make) {
+  zmq::context_t ctx(1);
+  ControlClient control(ctx, g.control, std::chrono::milliseconds(g.timeout_ms));
+  Exchange ex;
+  ex.reply = control.request(make(control.next_id()));
+  if (ex.reply.status == Reply::Status::kTimeout) {
+    std::fprintf(stderr, "sphctl: no reply from %s within %d ms\n", g.control.c_str(),
+                 g.timeout_ms);
+    ex.code = kExitTimeout;
+    return ex;
+  }
+  if (ex.reply.status == Reply::Status::kBadReply) {
+    std::fprintf(stderr, "sphctl: %s answered with something that is not a ControlReply\n",
+                 g.control.c_str());
+    ex.code = kExitBadReply;
+    return ex;
+  }
+  const wire::ControlReply* r = ex.get();
+  if (g.json) std::cout << to_json(*r).dump(2) << "\n";
+  if (r->code() != wire::ErrorCode_OK) {
+    std::fprintf(stderr, "sphctl: error %s: %s\n", wire::EnumNameErrorCode(r->code()),
+                 str(r->message()).c_str());
+  }
+  ex.code = exit_code_for(r->code());
+  return ex;
+}
+
+void print_values(const flatbuffers::Vector<flatbuffers::Offset<wire::ParamValue>>* values) {
+  if (!values) return;
+  for (const wire::ParamValue* v : *values) {
+    std::printf("%s = %s\n", str(v->name()).c_str(), param_value_text(*v).c_str());
+  }
+}
+
+int simple(const GlobalOptions& g, Bytes (*make)(uint64_t)) {
+  const Exchange ex = send_request(g, make);
+  if (ex.code == kExitOk && !g.json) std::printf("%s\n", str(ex.get()->message()).c_str());
+  return ex.code;
+}
+
+bool looks_like_path(const std::string& s) {
+  return s.find('/') != std::string::npos ||
+         (s.size() > 5 && s.compare(s.size() - 5, 5, ".json") == 0);
+}
+
+}  // namespace
+
+int cmd_hello(const GlobalOptions& g) {
+  const Exchange ex =
+      send_request(g, [](uint64_t id) { return protocol::encode_hello(id, "sphctl"); });
+  if (ex.reply.status != Reply::Status::kOk || g.json) return ex.code;
+  if (const auto* h = ex.get()->body_as_HelloReply()) {
+    std::printf("server %s, protocol %u.%u\nscene %s, %u particles, %.0f frames/s%s\n",
+                str(h->server_name()).c_str(), h->protocol_major(), h->protocol_minor(),
+                str(h->scene()).c_str(), h->particle_count(), h->publish_hz(),
+                h->quantized() ? " (quantized)" : "");
+    std::printf("frames %s\nevents %s\ncontrol %s\n", str(h->frames_endpoint()).c_str(),
+                str(h->events_endpoint()).c_str(), str(h->control_endpoint()).c_str());
+  }
+  return ex.code;
+}
+
+int cmd_params(const GlobalOptions& g) {
+  // Hello carries both declarations and current values: one round trip for the whole table.
+  const Exchange ex =
+      send_request(g, [](uint64_t id) { return protocol::encode_hello(id, "sphctl"); });
+  if (ex.code != kExitOk || g.json) return ex.code;
+  const auto* h = ex.get()->body_as_HelloReply();
+  if (!h || !h->params()) return ex.code;
+  std::printf("%-18s %-22s %-8s %-22s %-10s %s\n", "NAME", "VALUE", "UNIT", "RANGE", "CHANGE",
+              "DESCRIPTION");
+  for (const wire::ParamDecl* d : *h->params()) {
+    std::string value = "?";
+    if (h->values()) {
+      for (const wire::ParamValue* v : *h->values()) {
+        if (str(v->name()) == str(d->name())) value = param_value_text(*v);
+      }
+    }
+    char range[64] = "";
+    if (d->type() == wire::ParamType_Choice && d->choices()) {
+      std::string c;
+      for (const auto* s : *d->choices()) c += (c.empty() ? "" : "|") + s->str();
+      std::snprintf(range, sizeof range, "%s", c.c_str());
+    } else {
+      std::snprintf(range, sizeof range, "[%g, %g]", d->min(), d->max());
+    }
+    std::printf("%-18s %-22s %-8s %-22s %-10s %s\n", str(d->name()).c_str(), value.c_str(),
+                str(d->unit()).c_str(), range, wire::EnumNameParamMutability(d->mutability()),
+                str(d->description()).c_str());
+  }
+  return ex.code;
+}
+
+int cmd_get(const GlobalOptions& g, const std::vector<std::string>& names) {
+  const Exchange ex =
+      send_request(g, [&](uint64_t id) { return protocol::encode_get_params(id, names); });
+  if (ex.code == kExitOk && !g.json) print_values(ex.get()->body_as_ParamsReply()->values());
+  return ex.code;
+}
+
+int cmd_set(const GlobalOptions& g, const std::vector<std::string>& assignments) {
+  std::vector<ParamUpdate> updates;
+  for (const std::string& a : assignments) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::fprintf(stderr, "sphctl: '%s' is not NAME=VALUE\n", a.c_str());
+      return kExitUsage;
+    }
+    updates.push_back({a.substr(0, eq), parse_param_value(a.substr(eq + 1))});
+  }
+  const Exchange ex =
+      send_request(g, [&](uint64_t id) { return protocol::encode_set_params(id, updates); });
+  if (ex.code != kExitOk || g.json) return ex.code;
+  const auto* values =
+      ex.get()->body_as_ParamsReply() ? ex.get()->body_as_ParamsReply()->values() : nullptr;
+  // Echo the effective values of the parameters set.
+  if (values) {
+    for (const ParamUpdate& u : updates) {
+      for (const wire::ParamValue* v : *values) {
+        if (str(v->name()) == u.name) {
+          std::printf("%s = %s\n", u.name.c_str(), param_value_text(*v).c_str());
+        }
+      }
+    }
+  }
+  std::printf(
+      "applied at step %" PRIu64 "%s\n", ex.get()->applied_step(),
+      str(ex.get()->message()).find("re-seeded") != std::string::npos ? " (re-seeded)" : "");
+  return ex.code;
+}
+
+int cmd_pause(const GlobalOptions& g) {
+  return simple(g, protocol::encode_pause);
+}
+int cmd_resume(const GlobalOptions& g) {
+  return simple(g, protocol::encode_resume);
+}
+int cmd_reset(const GlobalOptions& g) {
+  return simple(g, protocol::encode_reset);
+}
+
+int cmd_step(const GlobalOptions& g, unsigned count) {
+  const Exchange ex =
+      send_request(g, [&](uint64_t id) { return protocol::encode_step(id, count); });
+  if (ex.code == kExitOk && !g.json) {
+    std::printf("%s: now at step %" PRIu64 "\n", str(ex.get()->message()).c_str(),
+                ex.get()->applied_step());
+  }
+  return ex.code;
+}
+
+int cmd_load(const GlobalOptions& g, const std::string& scene) {
+  // A local file is sent inline: the server loads only names from its own scene folder.
+  std::string json;
+  if (looks_like_path(scene)) {
+    std::ifstream in(scene);
+    if (!in) {
+      std::fprintf(stderr, "sphctl: cannot read %s\n", scene.c_str());
+      return kExitUsage;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    json = ss.str();
+  }
+  const Exchange ex = send_request(g, [&](uint64_t id) {
+    return json.empty() ? protocol::encode_load_scene_name(id, scene)
+                        : protocol::encode_load_scene_json(id, json);
+  });
+  if (ex.code == kExitOk && !g.json) std::printf("%s\n", str(ex.get()->message()).c_str());
+  return ex.code;
+}
+
+int cmd_scenes(const GlobalOptions& g) {
+  const Exchange ex = send_request(g, protocol::encode_list_scenes);
+  if (ex.code != kExitOk || g.json) return ex.code;
+  const auto* s = ex.get()->body_as_ScenesReply();
+  if (s && s->scenes()) {
+    for (const auto* n : *s->scenes()) {
+      std::printf("%s%s\n", n->c_str(), n->str() == str(s->current()) ? " (current)" : "");
+    }
+  }
+  return ex.code;
+}
+
+int cmd_status(const GlobalOptions& g) {
+  const Exchange ex = send_request(g, protocol::encode_get_status);
+  if (ex.code != kExitOk || g.json) return ex.code;
+  const auto* s = ex.get()->body_as_StatusReply();
+  if (!s) return ex.code;
+  std::printf("%s scene %s: step %" PRIu64 ", t = %.4f s, %u particles, colour %s, %" PRIu64
+              " frames published\n",
+              wire::EnumNameRunState(s->run_state()), str(s->scene()).c_str(), s->step(),
+              s->sim_time(), s->particle_count(), wire::EnumNameColorField(s->color_field()),
+              s->frames_published());
+  if (const auto* st = s->stats()) {
+    std::printf(
+        "%.0f steps/s (%.2fx realtime), step %.2f ms, dt %g s, density error avg %.3f%% "
+        "max %.3f%%, max speed %.3f m/s, %.1f neighbours\n",
+        st->steps_per_second(), st->realtime_ratio(), st->step_ms(), st->dt(),
+        100 * st->avg_density_error(), 100 * st->max_density_error(), st->max_speed(),
+        st->avg_neighbors());
+  }
+  return ex.code;
+}
+
+int cmd_color(const GlobalOptions& g, const std::string& field) {
+  auto lower = [](std::string t) {
+    for (auto& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return t;
+  };
+  for (int f = wire::ColorField_MIN; f <= wire::ColorField_MAX; ++f) {
+    const auto cf = static_cast<wire::ColorField>(f);
+    if (lower(wire::EnumNameColorField(cf)) != lower(field)) continue;
+    const Exchange ex =
+        send_request(g, [&](uint64_t id) { return protocol::encode_set_color_field(id, cf); });
+    if (ex.code == kExitOk && !g.json) std::printf("%s\n", str(ex.get()->message()).c_str());
+    return ex.code;
+  }
+  std::fprintf(stderr, "sphctl: colour field must be speed, density, pressure or densityerror\n");
+  return kExitUsage;
+}
+
+int cmd_watch(const GlobalOptions& g, const WatchOptions& w) {
+  zmq::context_t ctx(1);
+  // A small receive queue: a slow terminal shows recent frames; sequence gaps count the rest.
+  zmq::socket_t frames = client::make_subscriber(ctx, g.frames, false, 4);
+  std::optional<zmq::socket_t> events;
+  if (!w.no_events) events = client::make_subscriber(ctx, g.events);
+  zmq::pollitem_t items[2] = {{frames.handle(), 0, ZMQ_POLLIN, 0},
+                              {events ? events->handle() : nullptr, 0, ZMQ_POLLIN, 0}};
+  const int n_items = events ? 2 : 1;
+  int frames_seen = 0;
+  uint64_t last_seq = 0;
+  uint64_t dropped = 0;
+  auto last_message = std::chrono::steady_clock::now();
+  for (;;) {
+    zmq::poll(items, n_items, std::chrono::milliseconds(100));
+    const auto now = std::chrono::steady_clock::now();
+    zmq::message_t msg;
+    if ((items[0].revents & ZMQ_POLLIN) && frames.recv(msg, zmq::recv_flags::dontwait)) {
+      last_message = now;
+      Bytes b(static_cast<const uint8_t*>(msg.data()),
+              static_cast<const uint8_t*>(msg.data()) + msg.size());
+      const wire::Frame* f = protocol::verify_frame(b);
+      if (!f) {
+        std::fprintf(stderr, "sphctl: dropped an invalid frame (%zu bytes)\n", b.size());
+      } else {
+        if (last_seq && f->sequence() > last_seq + 1) dropped += f->sequence() - last_seq - 1;
+        last_seq = f->sequence();
+        const auto* st = f->stats();
+        if (g.json) {
+          nlohmann::json j = {
+              {"type", "Frame"},           {"sequence", f->sequence()},        {"step", f->step()},
+              {"sim_time", f->sim_time()}, {"particles", f->particle_count()}, {"bytes", b.size()},
+              {"stats", to_json(st)}};
+          std::cout << j.dump() << std::endl;
+        } else {
+          std::printf("frame %-7" PRIu64 " step %-8" PRIu64
+                      " t %8.4f s  %7.0f steps/s  %u "
+                      "particles  rho err %6.3f%%  %s  %zu B  dropped %" PRIu64 "\n",
+                      f->sequence(), f->step(), f->sim_time(), st ? st->steps_per_second() : 0.f,
+                      f->particle_count(), st ? 100 * st->max_density_error() : 0.f,
+                      st ? wire::EnumNameRunState(st->run_state()) : "?", b.size(), dropped);
+          std::fflush(stdout);
+        }
+        if (w.count > 0 && ++frames_seen >= w.count) return kExitOk;
+      }
+    }
+    if (events && (items[1].revents & ZMQ_POLLIN) && events->recv(msg, zmq::recv_flags::dontwait)) {
+      last_message = now;
+      Bytes b(static_cast<const uint8_t*>(msg.data()),
+              static_cast<const uint8_t*>(msg.data()) + msg.size());
+      if (const wire::Event* e = protocol::verify_event(b)) {
+        const auto j = to_json(*e);
+        if (g.json) {
+          std::cout << j.dump() << std::endl;
+        } else if (e->body_type() != wire::EventBody_StatsUpdate) {
+          std::printf("event %s\n", j.dump().c_str());
+          std::fflush(stdout);
+        }
+      }
+    }
+    if (w.idle_ms > 0 && now - last_message > std::chrono::milliseconds(w.idle_ms)) {
+      std::fprintf(stderr, "sphctl: nothing received for %d ms\n", w.idle_ms);
+      return kExitTimeout;
+    }
+  }
+}
+
+}  // namespace sph::ctl

@@ -1,0 +1,38 @@
+// sphctl's commands: each sends one request (watch: subscribes) and returns the exit code.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace sph::ctl {
+
+struct GlobalOptions {
+  std::string control = "tcp://127.0.0.1:5557";
+  std::string events = "tcp://127.0.0.1:5556";
+  std::string frames = "tcp://127.0.0.1:5555";
+  bool json = false;
+  int timeout_ms = 3000;
+};
+
+struct WatchOptions {
+  int count = 0;    // stop after this many frames (0: until interrupted)
+  int idle_ms = 0;  // exit with the timeout code after this long without a message (0: never)
+  bool no_events = false;
+};
+
+int cmd_hello(const GlobalOptions& g);
+int cmd_params(const GlobalOptions& g);
+int cmd_get(const GlobalOptions& g, const std::vector<std::string>& names);
+int cmd_set(const GlobalOptions& g, const std::vector<std::string>& assignments);
+int cmd_pause(const GlobalOptions& g);
+int cmd_resume(const GlobalOptions& g);
+int cmd_step(const GlobalOptions& g, unsigned count);
+int cmd_reset(const GlobalOptions& g);
+int cmd_load(const GlobalOptions& g, const std::string& scene);
+int cmd_scenes(const GlobalOptions& g);
+int cmd_status(const GlobalOptions& g);
+int cmd_color(const GlobalOptions& g, const std::string& field);
+int cmd_watch(const GlobalOptions& g, const WatchOptions& w);
+
+}  // namespace sph::ctl

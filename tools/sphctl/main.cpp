@@ -1,0 +1,78 @@
+// sphctl: scripted control of sph-server from a shell. One command per run; the exit status
+// says how it went (see exit_codes.h).
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "exit_codes.h"
+
+int main(int argc, char** argv) {
+  using namespace sph::ctl;
+  GlobalOptions g;
+  CLI::App app{
+      "sphctl: control and watch a running sph-server.\n"
+      "Exit status: 0 OK, 2 usage, 3 no reply within --timeout, 4 invalid reply,\n"
+      "10 + the server's error code otherwise (11 MALFORMED, 12 UNSUPPORTED_VERSION,\n"
+      "13 UNKNOWN_PARAM, 14 INVALID_VALUE, 15 OUT_OF_RANGE, 16 READ_ONLY,\n"
+      "17 INVALID_STATE, 18 SCENE_ERROR, 19 INTERNAL, 20 WRONG_TYPE)."};
+  app.add_option("--control", g.control, "Control endpoint")->capture_default_str();
+  app.add_option("--events", g.events, "Events endpoint")->capture_default_str();
+  app.add_option("--frames", g.frames, "Frames endpoint")->capture_default_str();
+  app.add_flag("--json", g.json, "Print replies (and watched messages) as JSON");
+  app.add_option("--timeout", g.timeout_ms, "Milliseconds to wait for a reply")
+      ->check(CLI::Range(1, 3'600'000))
+      ->capture_default_str();
+  app.require_subcommand(1);
+
+  int rc = kExitOk;
+  app.add_subcommand("hello", "Protocol version, endpoints, scene")->callback([&] {
+    rc = cmd_hello(g);
+  });
+  app.add_subcommand("params", "Table of parameters: value, unit, range, description")
+      ->callback([&] { rc = cmd_params(g); });
+  std::vector<std::string> names;
+  auto* get = app.add_subcommand("get", "Current values (all when no NAME is given)");
+  get->add_option("NAME", names, "Parameter names");
+  get->callback([&] { rc = cmd_get(g, names); });
+  std::vector<std::string> assignments;
+  auto* set = app.add_subcommand("set", "Set parameters in one all-or-nothing batch");
+  set->add_option("NAME=VALUE", assignments, "e.g. viscosity=0.8 gravity=0,-9.81,0")->required();
+  set->callback([&] { rc = cmd_set(g, assignments); });
+  app.add_subcommand("pause", "Pause stepping (frames keep coming)")->callback([&] {
+    rc = cmd_pause(g);
+  });
+  app.add_subcommand("resume", "Resume stepping")->callback([&] { rc = cmd_resume(g); });
+  unsigned steps = 1;
+  auto* step = app.add_subcommand("step", "Advance a paused simulation by N steps");
+  step->add_option("N", steps, "Steps")->check(CLI::PositiveNumber);
+  step->callback([&] { rc = cmd_step(g, steps); });
+  app.add_subcommand("reset", "Back to the scene's initial state")->callback([&] {
+    rc = cmd_reset(g);
+  });
+  std::string scene;
+  auto* load =
+      app.add_subcommand("load", "Load a scene by name, or a local .json file (sent inline)");
+  load->add_option("SCENE", scene, "Scene name or file")->required();
+  load->callback([&] { rc = cmd_load(g, scene); });
+  app.add_subcommand("scenes", "Scenes the server can load")->callback([&] { rc = cmd_scenes(g); });
+  app.add_subcommand("status", "Run state, step, time and stats")->callback([&] {
+    rc = cmd_status(g);
+  });
+  std::string field;
+  auto* color = app.add_subcommand("color", "Colour field: speed, density, pressure, densityerror");
+  color->add_option("FIELD", field, "Field")->required();
+  color->callback([&] { rc = cmd_color(g, field); });
+  WatchOptions w;
+  auto* watch = app.add_subcommand("watch", "A line per frame and per event");
+  watch->add_option("--count", w.count, "Exit 0 after this many frames");
+  watch->add_option("--idle", w.idle_ms, "Exit 3 after this many ms without a message");
+  watch->add_flag("--no-events", w.no_events, "Frames only");
+  watch->callback([&] { rc = cmd_watch(g, w); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+  return rc;
+}

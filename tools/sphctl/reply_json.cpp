@@ -1,0 +1,215 @@
+#include "reply_json.h"
+
+#include <charconv>
+#include <cstdio>
+#include <sstream>
+
+namespace sph::ctl {
+namespace {
+
+using nlohmann::json;
+
+std::string str(const flatbuffers::String* s) {
+  return s ? s->str() : std::string();
+}
+
+json values_json(const flatbuffers::Vector<flatbuffers::Offset<wire::ParamValue>>* values) {
+  json out = json::object();
+  if (values) {
+    for (const wire::ParamValue* v : *values) out[str(v->name())] = param_value_json(*v);
+  }
+  return out;
+}
+
+json decl_json(const wire::ParamDecl& d) {
+  json choices = json::array();
+  if (d.choices()) {
+    for (const auto* c : *d.choices()) choices.push_back(str(c));
+  }
+  return {{"name", str(d.name())},
+          {"unit", str(d.unit())},
+          {"description", str(d.description())},
+          {"type", wire::EnumNameParamType(d.type())},
+          {"min", d.min()},
+          {"max", d.max()},
+          {"default", d.default_value() ? param_value_json(*d.default_value()) : json()},
+          {"mutability", wire::EnumNameParamMutability(d.mutability())},
+          {"choices", choices}};
+}
+
+bool parse_double(const std::string& s, double& out) {
+  // strtod accepts "nan" and "inf" too: the server is the one to reject them.
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size();
+}
+
+}  // namespace
+
+json param_value_json(const wire::ParamValue& v) {
+  switch (v.type()) {
+    case wire::ParamType_Vector3:
+      if (v.vector()) return json::array({v.vector()->x(), v.vector()->y(), v.vector()->z()});
+      return json();
+    case wire::ParamType_Choice:
+      return str(v.text());
+    case wire::ParamType_Number:
+    default:
+      return v.number();
+  }
+}
+
+std::string param_value_text(const wire::ParamValue& v) {
+  char buf[128];
+  switch (v.type()) {
+    case wire::ParamType_Vector3:
+      if (!v.vector()) return "?";
+      std::snprintf(buf, sizeof buf, "%g,%g,%g", v.vector()->x(), v.vector()->y(), v.vector()->z());
+      return buf;
+    case wire::ParamType_Choice:
+      return str(v.text());
+    case wire::ParamType_Number:
+    default:
+      std::snprintf(buf, sizeof buf, "%g", v.number());
+      return buf;
+  }
+}
+
+ParamValue parse_param_value(const std::string& text) {
+  double d = 0;
+  if (parse_double(text, d)) return d;
+  std::vector<double> parts;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!parse_double(item, d)) return text;
+    parts.push_back(d);
+  }
+  if (parts.size() == 3) return Vec3{parts[0], parts[1], parts[2]};
+  return text;
+}
+
+json to_json(const wire::Stats* s) {
+  if (!s) return json();
+  return {{"step_ms", s->step_ms()},
+          {"steps_per_second", s->steps_per_second()},
+          {"particle_steps_per_second", s->particle_steps_per_second()},
+          {"avg_density_error", s->avg_density_error()},
+          {"max_density_error", s->max_density_error()},
+          {"max_speed", s->max_speed()},
+          {"kinetic_energy", s->kinetic_energy()},
+          {"avg_neighbors", s->avg_neighbors()},
+          {"run_state", wire::EnumNameRunState(s->run_state())},
+          {"dt", s->dt()},
+          {"realtime_ratio", s->realtime_ratio()}};
+}
+
+json to_json(const wire::ControlReply& r) {
+  json out = {{"request_id", r.request_id()},
+              {"code", wire::EnumNameErrorCode(r.code())},
+              {"message", str(r.message())},
+              {"field", str(r.field())},
+              {"applied_step", r.applied_step()}};
+  switch (r.body_type()) {
+    case wire::ReplyBody_HelloReply: {
+      const auto* h = r.body_as_HelloReply();
+      json decls = json::array();
+      if (h->params()) {
+        for (const auto* d : *h->params()) decls.push_back(decl_json(*d));
+      }
+      out["hello"] = {{"protocol", std::to_string(h->protocol_major()) + "." +
+                                       std::to_string(h->protocol_minor())},
+                      {"server", str(h->server_name())},
+                      {"frames", str(h->frames_endpoint())},
+                      {"events", str(h->events_endpoint())},
+                      {"control", str(h->control_endpoint())},
+                      {"scene", str(h->scene())},
+                      {"publish_hz", h->publish_hz()},
+                      {"quantized", h->quantized()},
+                      {"particle_count", h->particle_count()},
+                      {"params", decls},
+                      {"values", values_json(h->values())}};
+      break;
+    }
+    case wire::ReplyBody_ParamDeclsReply: {
+      json decls = json::array();
+      const auto* p = r.body_as_ParamDeclsReply();
+      if (p->params()) {
+        for (const auto* d : *p->params()) decls.push_back(decl_json(*d));
+      }
+      out["params"] = decls;
+      break;
+    }
+    case wire::ReplyBody_ParamsReply:
+      out["values"] = values_json(r.body_as_ParamsReply()->values());
+      break;
+    case wire::ReplyBody_StatusReply: {
+      const auto* s = r.body_as_StatusReply();
+      out["status"] = {{"run_state", wire::EnumNameRunState(s->run_state())},
+                       {"step", s->step()},
+                       {"sim_time", s->sim_time()},
+                       {"particle_count", s->particle_count()},
+                       {"scene", str(s->scene())},
+                       {"color_field", wire::EnumNameColorField(s->color_field())},
+                       {"frames_published", s->frames_published()},
+                       {"stats", to_json(s->stats())}};
+      break;
+    }
+    case wire::ReplyBody_ScenesReply: {
+      const auto* s = r.body_as_ScenesReply();
+      json names = json::array();
+      if (s->scenes()) {
+        for (const auto* n : *s->scenes()) names.push_back(str(n));
+      }
+      out["scenes"] = names;
+      out["current"] = str(s->current());
+      break;
+    }
+    default:
+      break;
+  }
+  return out;
+}
+
+json to_json(const wire::Event& e) {
+  json out = {{"sequence", e.sequence()},
+              {"time_ns", e.time_ns()},
+              {"type", wire::EnumNameEventBody(e.body_type())}};
+  switch (e.body_type()) {
+    case wire::EventBody_ParamsChanged: {
+      const auto* p = e.body_as_ParamsChanged();
+      out["values"] = values_json(p->values());
+      out["request_id"] = p->request_id();
+      out["client"] = str(p->client());
+      out["reset"] = p->reset();
+      break;
+    }
+    case wire::EventBody_RunStateChanged:
+      out["state"] = wire::EnumNameRunState(e.body_as_RunStateChanged()->state());
+      out["step"] = e.body_as_RunStateChanged()->step();
+      break;
+    case wire::EventBody_SceneLoaded:
+      out["name"] = str(e.body_as_SceneLoaded()->name());
+      out["particle_count"] = e.body_as_SceneLoaded()->particle_count();
+      break;
+    case wire::EventBody_Warning:
+      out["code"] = wire::EnumNameWarningCode(e.body_as_Warning()->code());
+      out["message"] = str(e.body_as_Warning()->message());
+      out["step"] = e.body_as_Warning()->step();
+      break;
+    case wire::EventBody_StatsUpdate:
+      out["stats"] = to_json(e.body_as_StatsUpdate()->stats());
+      out["step"] = e.body_as_StatsUpdate()->step();
+      out["sim_time"] = e.body_as_StatsUpdate()->sim_time();
+      break;
+    case wire::EventBody_SimulationReset:
+      out["request_id"] = e.body_as_SimulationReset()->request_id();
+      out["step"] = e.body_as_SimulationReset()->step();
+      break;
+    default:
+      break;
+  }
+  return out;
+}
+
+}  // namespace sph::ctl

@@ -1,0 +1,23 @@
+// ControlReply, Frame and Event as JSON (for --json) and parameter values as text.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sph/params.h"
+#include "sph/wire/control_reply_generated.h"
+#include "sph/wire/event_generated.h"
+#include "sph/wire/frame_generated.h"
+
+namespace sph::ctl {
+
+nlohmann::json to_json(const wire::ControlReply& reply);
+nlohmann::json to_json(const wire::Stats* stats);
+nlohmann::json to_json(const wire::Event& event);
+nlohmann::json param_value_json(const wire::ParamValue& v);
+std::string param_value_text(const wire::ParamValue& v);
+
+// "0.7" -> number, "0,-9.81,0" -> vector, anything else -> text (a choice).
+ParamValue parse_param_value(const std::string& text);
+
+}  // namespace sph::ctl
