@@ -1,0 +1,27 @@
+# End-to-end viewer tests: the real sph-viewer in a real window under xvfb-run (Mesa llvmpipe)
+# against a real sph-server on free ports; viewer_test.py checks the screenshots.
+find_program(SPH_XVFB_RUN xvfb-run)
+if(NOT SPH_XVFB_RUN OR NOT TARGET sph-viewer OR NOT TARGET sph-server)
+  message(STATUS "viewer tests skipped (need xvfb-run, sph-viewer and sph-server)")
+  return()
+endif()
+
+set(SPH_VIEWER_CASES screenshot set_on_connect viewer_first two_viewers server_restart no_server
+                     bad_frames)
+set(SPH_VIEWER_SPHCTL "")
+if(TARGET sphctl)
+  list(APPEND SPH_VIEWER_CASES param_change)
+  set(SPH_VIEWER_SPHCTL --sphctl $<TARGET_FILE:sphctl>)
+endif()
+
+foreach(case ${SPH_VIEWER_CASES})
+  add_test(NAME viewer.${case}
+           COMMAND ${SPH_XVFB_RUN} -a -s "-screen 0 1280x720x24"
+                   ${SPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py
+                   --viewer $<TARGET_FILE:sph-viewer> --server $<TARGET_FILE:sph-server>
+                   ${SPH_VIEWER_SPHCTL} --out ${CMAKE_CURRENT_BINARY_DIR}/out ${case})
+  set_tests_properties(viewer.${case} PROPERTIES
+                       LABELS viewer TIMEOUT 120
+                       ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1"
+                       PASS_REGULAR_EXPRESSION "PASS ${case}")
+endforeach()

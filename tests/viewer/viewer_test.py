@@ -1,0 +1,407 @@
+#!/usr/bin/python3
+"""End-to-end tests of sph-viewer against a real sph-server, run under xvfb-run (Mesa llvmpipe).
+
+Each case starts its own server on free ports, runs the viewer in screenshot mode and checks the
+PNG it writes. Every wait has a deadline and every process started here is killed on the way
+out, failure or not.
+
+usage: viewer_test.py --viewer BIN --server BIN [--sphctl BIN] --out DIR CASE
+"""
+import argparse
+import json
+import os
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+from PIL import Image
+
+BACKGROUND = np.array([19, 22, 27])  # glClearColor(0.075, 0.085, 0.105)
+
+
+class Failure(Exception):
+    pass
+
+
+def check(cond, message):
+    if not cond:
+        raise Failure(message)
+
+
+def free_ports(n):
+    """n distinct free TCP ports on the loopback (held open together, then released)."""
+    socks = []
+    for _ in range(n):
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        socks.append(s)
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+class Processes:
+    """Starts processes in their own process groups; kills every one of them on exit."""
+
+    def __init__(self, out_dir):
+        self.out_dir = out_dir
+        self.procs = []
+
+    def start(self, name, argv, env=None):
+        log = open(os.path.join(self.out_dir, name + ".log"), "w")
+        p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, env=env,
+                             start_new_session=True)
+        p.log_path = log.name
+        p.name = name
+        self.procs.append(p)
+        return p
+
+    def stop(self, p, sig=signal.SIGTERM, grace=3.0):
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, sig)
+            except ProcessLookupError:
+                pass
+            try:
+                p.wait(grace)
+            except subprocess.TimeoutExpired:
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                p.wait(5)
+        return p.returncode
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        for p in self.procs:
+            self.stop(p, signal.SIGKILL, 1.0)
+
+
+def log_text(p):
+    with open(p.log_path) as f:
+        return f.read()
+
+
+def wait_exit(p, timeout, what):
+    try:
+        return p.wait(timeout)
+    except subprocess.TimeoutExpired:
+        raise Failure(f"{what} did not finish within {timeout} s; its log:\n{log_text(p)}")
+
+
+class Env:
+    def __init__(self, args):
+        self.args = args
+        self.out = args.out
+        f, e, c = free_ports(3)
+        self.endpoints = [f"tcp://127.0.0.1:{f}", f"tcp://127.0.0.1:{e}", f"tcp://127.0.0.1:{c}"]
+        self.viewer_env = dict(os.environ, LIBGL_ALWAYS_SOFTWARE="1")
+
+    def endpoint_args(self):
+        f, e, c = self.endpoints
+        return ["--frames", f, "--events", e, "--control", c]
+
+    def start_server(self, procs, name="server", scene="tiny", extra=()):
+        p = procs.start(name, [self.args.server, "--scene", scene, "--threads", "1",
+                               "--log-level", "warn", *self.endpoint_args(), *extra])
+        deadline = time.monotonic() + 30
+        while "listening" not in log_text(p):
+            check(p.poll() is None, f"sph-server exited ({p.returncode}):\n{log_text(p)}")
+            check(time.monotonic() < deadline, "sph-server did not start within 30 s")
+            time.sleep(0.05)
+        return p
+
+    def start_viewer(self, procs, name, png, frames=10, extra=(), width=640, height=360,
+                     timeout_ms=30000):
+        argv = [self.args.viewer, *self.endpoint_args(), "--screenshot", png,
+                "--after-frames", str(frames), "--width", str(width), "--height", str(height),
+                "--hide-panel", "--timeout-ms", str(timeout_ms), *extra]
+        return procs.start(name, argv, env=self.viewer_env)
+
+    def png(self, name):
+        return os.path.join(self.out, name)
+
+
+# ---- image analysis ---------------------------------------------------------------------------
+
+def load(path):
+    check(os.path.exists(path), f"no screenshot at {path}")
+    return np.asarray(Image.open(path).convert("RGB")).astype(np.int32)
+
+
+def fluid_mask(img):
+    """Pixels coloured by the colour map: saturated, unlike the grey box lines and background.
+    The legend's corner (bottom right) is left out."""
+    chroma = img.max(axis=2) - img.min(axis=2)
+    mask = chroma > 40
+    h, w = mask.shape
+    mask[h - 120:, w - 330:] = False
+    return mask
+
+
+def luminance(img):
+    return 0.299 * img[..., 0] + 0.587 * img[..., 1] + 0.114 * img[..., 2]
+
+
+def shading_range(img, mask, k=5):
+    """Median brightness range inside k x k windows lying wholly on fluid pixels: lit spheres
+    vary from highlight to rim over a few pixels, flat discs would not."""
+    from numpy.lib.stride_tricks import sliding_window_view
+    lum = luminance(img)
+    win_l = sliding_window_view(lum, (k, k))
+    win_m = sliding_window_view(mask, (k, k)).all(axis=(2, 3))
+    if win_m.sum() < 50:
+        return 0.0
+    ranges = win_l.max(axis=(2, 3)) - win_l.min(axis=(2, 3))
+    return float(np.median(ranges[win_m]))
+
+
+def assert_rendered(path, width, height, min_fraction=0.01):
+    img = load(path)
+    check(img.shape[:2] == (height, width),
+          f"{path}: size {img.shape[1]}x{img.shape[0]}, expected {width}x{height}")
+    mask = fluid_mask(img)
+    fraction = mask.mean()
+    check(fraction >= min_fraction,
+          f"{path}: only {fraction:.3%} fluid pixels (expected >= {min_fraction:.1%})")
+    shade = shading_range(img, mask)
+    check(shade >= 20, f"{path}: brightness barely varies across the spheres (range {shade:.1f})")
+    return img, mask
+
+
+def centroid_y(mask):
+    ys, _ = np.nonzero(mask)
+    return float(ys.mean())
+
+
+# ---- cases --------------------------------------------------------------------------------------
+
+def case_screenshot(env):
+    """dam_break: requested size, many shaded fluid pixels where the column stands (left)."""
+    with Processes(env.out) as procs:
+        env.start_server(procs, scene="dam_break")
+        png = env.png("dam_break.png")
+        v = env.start_viewer(procs, "viewer", png, frames=5, width=800, height=600)
+        check(wait_exit(v, 60, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        img, mask = assert_rendered(png, 800, 600, 0.03)
+        w = img.shape[1]
+        left, right = mask[:, : w // 2].mean(), mask[:, w // 2:].mean()
+        check(left > 3 * right, f"fluid not on the dam's side: left {left:.3%}, right {right:.3%}")
+        print(f"fluid {mask.mean():.2%} (left {left:.2%}, right {right:.2%}), "
+              f"shading range {shading_range(img, mask):.0f}")
+
+
+def case_param_change(env):
+    """gravity flipped with sphctl: a later screenshot differs, the fluid has moved up."""
+    check(env.args.sphctl, "no sphctl given")
+    with Processes(env.out) as procs:
+        env.start_server(procs)
+        before, after = env.png("before.png"), env.png("after.png")
+        v = env.start_viewer(procs, "viewer_before", before, frames=5)
+        check(wait_exit(v, 60, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        f, e, c = env.endpoints
+
+        def sphctl(*cmd):
+            r = subprocess.run([env.args.sphctl, "--control", c, "--timeout", "5000", "--json", *cmd],
+                               capture_output=True, text=True, timeout=30)
+            check(r.returncode == 0, f"sphctl {' '.join(cmd)} failed ({r.returncode}): "
+                                     f"{r.stdout}{r.stderr}")
+            return json.loads(r.stdout)
+
+        applied = sphctl("set", "gravity=0,9.81,0")["applied_step"]
+        # let the fluid fly up for 400 steps (0.16 s simulated), however slow the machine is
+        deadline = time.monotonic() + 30
+        while sphctl("status")["status"]["step"] < applied + 400:
+            check(time.monotonic() < deadline, "the server did not advance 400 steps in 30 s")
+            time.sleep(0.2)
+        v = env.start_viewer(procs, "viewer_after", after, frames=30)
+        check(wait_exit(v, 60, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        a, ma = assert_rendered(before, 640, 360)
+        b, mb = assert_rendered(after, 640, 360)
+        changed = (np.abs(a - b).sum(axis=2) > 30).mean()
+        check(changed > 0.01, f"screenshots barely differ ({changed:.3%} of pixels)")
+        ya, yb = centroid_y(ma), centroid_y(mb)
+        check(yb < ya - 5, f"fluid did not rise: centroid row {ya:.0f} -> {yb:.0f}")
+        print(f"{changed:.2%} pixels changed; fluid centroid row {ya:.0f} -> {yb:.0f}")
+
+
+def case_set_on_connect(env):
+    """--set is sent on connect: a good value applies, an unknown name fails with its code."""
+    with Processes(env.out) as procs:
+        env.start_server(procs)
+        v = env.start_viewer(procs, "viewer_ok", env.png("set.png"), frames=5,
+                             extra=["--set", "viscosity=0.8", "--set", "gravity=0,-5,0"])
+        check(wait_exit(v, 60, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        check("--set applied" in log_text(v), f"no '--set applied' line:\n{log_text(v)}")
+        assert_rendered(env.png("set.png"), 640, 360)
+        v = env.start_viewer(procs, "viewer_bad", env.png("unused.png"), frames=5,
+                             extra=["--set", "no_such_param=1"])
+        rc = wait_exit(v, 60, "viewer")
+        check(rc == 3, f"unknown parameter: exit {rc}, expected 3:\n{log_text(v)}")
+        check("UNKNOWN_PARAM" in log_text(v), f"no UNKNOWN_PARAM in:\n{log_text(v)}")
+
+
+def case_viewer_first(env):
+    """A viewer started before the server waits, then connects once the server is up."""
+    with Processes(env.out) as procs:
+        png = env.png("late_server.png")
+        v = env.start_viewer(procs, "viewer", png, frames=5, timeout_ms=60000)
+        time.sleep(2.0)
+        check(v.poll() is None, f"viewer gave up before the server came:\n{log_text(v)}")
+        env.start_server(procs)
+        check(wait_exit(v, 60, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        assert_rendered(png, 640, 360)
+
+
+def case_two_viewers(env):
+    """Two viewers at once both render the stream."""
+    with Processes(env.out) as procs:
+        env.start_server(procs)
+        pngs = [env.png("viewer_a.png"), env.png("viewer_b.png")]
+        vs = [env.start_viewer(procs, f"viewer_{i}", p, frames=20) for i, p in enumerate(pngs)]
+        for v in vs:
+            check(wait_exit(v, 90, v.name) == 0, f"{v.name} failed:\n{log_text(v)}")
+        for p in pngs:
+            assert_rendered(p, 640, 360)
+
+
+def case_server_restart(env):
+    """The server restarts mid-stream: the viewer reconnects by itself and finishes."""
+    with Processes(env.out) as procs:
+        s = env.start_server(procs, name="server_1", extra=["--publish-hz", "60"])
+        png = env.png("restart.png")
+        # 300 frames take at least 5 s at 60 Hz: the restart at 2 s falls inside them
+        v = env.start_viewer(procs, "viewer", png, frames=300, timeout_ms=20000)
+        time.sleep(2.0)
+        check(v.poll() is None, f"viewer finished too early:\n{log_text(v)}")
+        check(procs.stop(s) == 0, "server did not stop cleanly on SIGTERM")
+        time.sleep(1.0)
+        env.start_server(procs, name="server_2", extra=["--publish-hz", "60"])
+        check(wait_exit(v, 90, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        check("resumed" in log_text(v), f"viewer did not notice the restart:\n{log_text(v)}")
+        assert_rendered(png, 640, 360)
+
+
+def case_no_server(env):
+    """No server: a clear message and a non-zero exit after --timeout-ms, no hang."""
+    with Processes(env.out) as procs:
+        t0 = time.monotonic()
+        v = env.start_viewer(procs, "viewer", env.png("none.png"), timeout_ms=1500)
+        rc = wait_exit(v, 30, "viewer")
+        check(rc == 2, f"exit {rc}, expected 2:\n{log_text(v)}")
+        check("no server" in log_text(v), f"no clear message:\n{log_text(v)}")
+        check(not os.path.exists(env.png("none.png")), "a screenshot was written anyway")
+        print(f"gave up after {time.monotonic() - t0:.1f} s")
+
+
+def patch_major(frame, major):
+    """A copy of a Frame buffer with protocol_major (field 0) set to `major`."""
+    buf = bytearray(frame)
+    table = struct.unpack_from("<I", buf, 0)[0]
+    vtable = table - struct.unpack_from("<i", buf, table)[0]
+    field = struct.unpack_from("<H", buf, vtable + 4)[0]
+    if field:
+        struct.pack_into("<H", buf, table + field, major)
+    return bytes(buf)
+
+
+def case_bad_frames(env):
+    """Garbage, a wrong identifier and a wrong protocol version on the frames channel are
+    ignored and counted while good frames keep rendering. A relay sits between server and
+    viewer and mixes them into the real stream."""
+    import zmq
+    with Processes(env.out) as procs:
+        real = free_ports(1)[0]
+        f, e, c = env.endpoints
+        relay_frames = f
+        env.endpoints[0] = f"tcp://127.0.0.1:{real}"
+        env.start_server(procs)
+        env.endpoints[0] = relay_frames
+
+        ctx = zmq.Context()
+        stop = threading.Event()
+        sent_bad = [0]
+
+        def relay():
+            sub = ctx.socket(zmq.SUB)
+            sub.setsockopt(zmq.LINGER, 0)
+            sub.setsockopt(zmq.SUBSCRIBE, b"")
+            sub.connect(f"tcp://127.0.0.1:{real}")
+            pub = ctx.socket(zmq.PUB)
+            pub.setsockopt(zmq.LINGER, 0)
+            pub.bind(relay_frames)
+            rng = np.random.default_rng(1)
+            while not stop.is_set():
+                if not sub.poll(100):
+                    continue
+                good = sub.recv()
+                wrong_id = bytearray(good)
+                wrong_id[4:8] = b"XXXX"
+                for bad in (rng.bytes(200), bytes(wrong_id), patch_major(good, 99)):
+                    pub.send(bad)
+                    sent_bad[0] += 1
+                    time.sleep(0.002)
+                pub.send(good)
+            sub.close()
+            pub.close()
+
+        t = threading.Thread(target=relay)
+        t.start()
+        try:
+            png = env.png("bad_frames.png")
+            v = env.start_viewer(procs, "viewer", png, frames=15)
+            check(wait_exit(v, 60, "viewer") == 0, f"viewer failed:\n{log_text(v)}")
+        finally:
+            stop.set()
+            t.join(10)
+            ctx.term()
+        assert_rendered(png, 640, 360)
+        text = log_text(v)
+        import re
+        m = re.search(r"rejected (\d+) \(wrong version (\d+)\)", text)
+        check(m is not None, f"no rejection counts in:\n{text}")
+        rejected, wrong_version = int(m.group(1)), int(m.group(2))
+        # CONFLATE keeps only the newest message, so some bad ones are never seen: count > 0
+        check(rejected > 0 and wrong_version > 0,
+              f"bad frames not counted: rejected {rejected}, wrong version {wrong_version}")
+        print(f"relay sent {sent_bad[0]} bad frames; viewer rejected {rejected} "
+              f"({wrong_version} wrong version)")
+
+
+CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--viewer", required=True)
+    ap.add_argument("--server", required=True)
+    ap.add_argument("--sphctl")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("case", choices=sorted(CASES))
+    args = ap.parse_args()
+    args.out = os.path.join(args.out, args.case)
+    os.makedirs(args.out, exist_ok=True)
+    for f in os.listdir(args.out):
+        if f.endswith(".png"):
+            os.remove(os.path.join(args.out, f))
+    t0 = time.monotonic()
+    try:
+        CASES[args.case](Env(args))
+    except Failure as e:
+        print(f"FAIL {args.case}: {e}")
+        return 1
+    print(f"PASS {args.case} ({time.monotonic() - t0:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

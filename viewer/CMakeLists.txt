@@ -1,0 +1,95 @@
+# sph-viewer: draws the server's live frame stream with OpenGL 3.3 and steers it over the control
+# channel. It speaks only the wire protocol (schema/*.fbs) and links no solver code.
+find_package(glfw3 3.3 REQUIRED)
+find_package(glm REQUIRED)
+find_package(cppzmq REQUIRED)
+find_package(FlatBuffers REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian's libimgui-dev: the core plus the GLFW and OpenGL 3 backends in one static library; its
+# pkg-config file pulls in libstb (stb_image_write) as well.
+pkg_check_modules(SPH_IMGUI REQUIRED IMPORTED_TARGET imgui)
+
+# glad 2 loader for OpenGL 3.3 core, generated at build time by Debian's python3-glad.
+# --reproducible keeps glad from downloading the Khronos XML.
+set(SPH_GLAD_DIR ${CMAKE_CURRENT_BINARY_DIR}/glad)
+add_custom_command(
+  OUTPUT ${SPH_GLAD_DIR}/src/gl.c ${SPH_GLAD_DIR}/include/glad/gl.h
+  COMMAND ${SPH_PYTHON} -m glad --reproducible --quiet --api gl:core=3.3 --out-path ${SPH_GLAD_DIR} c
+  COMMENT "Generating the glad OpenGL 3.3 core loader"
+  VERBATIM)
+add_library(sph_viewer_glad STATIC ${SPH_GLAD_DIR}/src/gl.c)
+target_include_directories(sph_viewer_glad SYSTEM PUBLIC ${SPH_GLAD_DIR}/include)
+set_target_properties(sph_viewer_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Wire headers: the server's sph_wire target when it exists, else flatc into our own build dir.
+if(TARGET sph_wire)
+  set(SPH_VIEWER_WIRE sph_wire)
+else()
+  set(SPH_VIEWER_WIRE_DIR ${CMAKE_CURRENT_BINARY_DIR}/wire)
+  set(SPH_VIEWER_SCHEMAS common frame event control_request control_reply)
+  set(SPH_VIEWER_WIRE_HEADERS "")
+  set(SPH_VIEWER_WIRE_FBS "")
+  foreach(s ${SPH_VIEWER_SCHEMAS})
+    list(APPEND SPH_VIEWER_WIRE_HEADERS ${SPH_VIEWER_WIRE_DIR}/${s}_generated.h)
+    list(APPEND SPH_VIEWER_WIRE_FBS ${CMAKE_CURRENT_SOURCE_DIR}/../schema/${s}.fbs)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${SPH_VIEWER_WIRE_HEADERS}
+    COMMAND flatbuffers::flatc --cpp -o ${SPH_VIEWER_WIRE_DIR} ${SPH_VIEWER_WIRE_FBS}
+    DEPENDS ${SPH_VIEWER_WIRE_FBS}
+    COMMENT "Generating the viewer's C++ wire headers with flatc"
+    VERBATIM)
+  add_custom_target(sph_viewer_wire_gen DEPENDS ${SPH_VIEWER_WIRE_HEADERS})
+  add_library(sph_viewer_wire INTERFACE)
+  add_dependencies(sph_viewer_wire sph_viewer_wire_gen)
+  target_include_directories(sph_viewer_wire SYSTEM INTERFACE ${SPH_VIEWER_WIRE_DIR})
+  target_link_libraries(sph_viewer_wire INTERFACE flatbuffers::flatbuffers)
+  set(SPH_VIEWER_WIRE sph_viewer_wire)
+endif()
+
+# The protocol half (no GL): decoding and verifying buffers, the network thread. Tests link it too.
+add_library(sph_viewer_net STATIC
+  src/protocol.cpp
+  src/net_client.cpp
+)
+target_include_directories(sph_viewer_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(sph_viewer_net
+  PUBLIC ${SPH_VIEWER_WIRE} cppzmq Threads::Threads
+  PRIVATE sph_build_flags)
+
+add_executable(sph-viewer
+  src/main.cpp
+  src/options.cpp
+  src/app.cpp
+  src/camera.cpp
+  src/shader.cpp
+  src/particle_renderer.cpp
+  src/box_renderer.cpp
+  src/colormap.cpp
+  src/legend.cpp
+  src/panel.cpp
+  src/screenshot.cpp
+)
+target_link_libraries(sph-viewer PRIVATE
+  sph_viewer_net sph_viewer_glad glfw glm::glm CLI11::CLI11 PkgConfig::SPH_IMGUI ${CMAKE_DL_LIBS}
+  sph_build_flags)
+target_compile_definitions(sph-viewer PRIVATE
+  SPH_VIEWER_SOURCE_SHADER_DIR="${SPH_SHADER_DIR}" GLFW_INCLUDE_NONE)
+# Third-party headers are not ours to warn about.
+get_target_property(_sph_imgui_inc PkgConfig::SPH_IMGUI INTERFACE_INCLUDE_DIRECTORIES)
+set_target_properties(PkgConfig::SPH_IMGUI PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+                                                      "${_sph_imgui_inc}")
+
+# The shaders are read at run time from shaders/ next to the binary: copy them there on each build.
+file(GLOB SPH_VIEWER_SHADERS CONFIGURE_DEPENDS ${SPH_SHADER_DIR}/*.vert ${SPH_SHADER_DIR}/*.frag)
+add_custom_command(
+  TARGET sph-viewer POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E make_directory $<TARGET_FILE_DIR:sph-viewer>/shaders
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${SPH_VIEWER_SHADERS}
+          $<TARGET_FILE_DIR:sph-viewer>/shaders
+  VERBATIM)
+
+install(TARGETS sph-viewer RUNTIME DESTINATION bin)
+install(FILES ${SPH_VIEWER_SHADERS} DESTINATION bin/shaders)

@@ -1,0 +1,495 @@
+#include "app.h"
+
+#include <glad/gl.h>
+// glad first: GLFW must not pull in a GL header of its own (GLFW_INCLUDE_NONE)
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <cstdio>
+#include <glm/gtc/matrix_transform.hpp>
+#include <thread>
+
+#include "legend.h"
+#include "screenshot.h"
+#include "shader.h"
+
+namespace sph::viewer {
+namespace {
+
+constexpr auto kStaleAfter = std::chrono::milliseconds(2000);  // no frame this long: reconnecting
+
+int64_t realtime_ns() {
+  using namespace std::chrono;
+  return duration_cast<nanoseconds>(system_clock::now().time_since_epoch()).count();
+}
+
+double seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
+}  // namespace
+
+App::App(Options options) : options_(std::move(options)) {
+  session_.endpoints = options_.endpoints;
+  session_.show_panel = !options_.hide_panel;
+  camera_.set_angles(options_.yaw_deg, options_.pitch_deg);
+}
+
+App::~App() {
+  // GL objects go before the context, the network thread last
+  particles_.reset();
+  box_.reset();
+  colormap_.reset();
+  if (imgui_ready_) {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  if (window_) glfwDestroyWindow(window_);
+  glfwTerminate();
+  net_.reset();
+}
+
+bool App::init_window() {
+  glfwSetErrorCallback([](int code, const char* text) {
+    std::fprintf(stderr, "sph-viewer: GLFW error %d: %s\n", code, text);
+  });
+  if (!glfwInit()) {
+    std::fprintf(stderr, "sph-viewer: cannot initialise GLFW (no display? try xvfb-run)\n");
+    return false;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_FALSE);
+  window_ = glfwCreateWindow(options_.width, options_.height, "sph-viewer", nullptr, nullptr);
+  if (!window_) {
+    std::fprintf(stderr, "sph-viewer: cannot open a %dx%d OpenGL 3.3 core window\n", options_.width,
+                 options_.height);
+    return false;
+  }
+  glfwMakeContextCurrent(window_);
+  const int version = gladLoadGL(glfwGetProcAddress);
+  if (!version) {
+    std::fprintf(stderr, "sph-viewer: cannot load OpenGL functions\n");
+    return false;
+  }
+  std::fprintf(stderr, "sph-viewer: OpenGL %d.%d, %s\n", GLAD_VERSION_MAJOR(version),
+               GLAD_VERSION_MINOR(version),
+               reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+  glfwSwapInterval(options_.vsync ? 1 : 0);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in whatever folder we run from
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  imgui_ready_ = true;
+
+  const std::filesystem::path dir = find_shader_dir(options_.shader_dir);
+  particles_ = ParticleRenderer::create(dir);
+  box_ = BoxRenderer::create(dir);
+  if (!particles_ || !box_) {
+    std::fprintf(stderr, "sph-viewer: shaders in %s failed (see above)\n", dir.c_str());
+    return false;
+  }
+  colormap_ = std::make_unique<ColormapTexture>();
+  return true;
+}
+
+void App::send(Request r) {
+  net_->send(std::move(r));
+}
+
+void App::send(RequestKind kind) {
+  Request r;
+  r.kind = kind;
+  send(std::move(r));
+}
+
+void App::start_handshake() {
+  Request hello;
+  hello.kind = RequestKind::kHello;
+  hello.client_name = "sph-viewer";
+  hello_id_ = net_->send(std::move(hello));
+  sets_applied_ = false;
+  set_id_ = 0;
+}
+
+void App::handle_reply(const Reply& r) {
+  if (r.request_id == hello_id_) {
+    if (r.timed_out) {
+      start_handshake();  // Lazy Pirate: the net thread reopened the socket; ask again
+      return;
+    }
+    if (!r.ok()) {
+      session_.last_error = "Hello: " + r.code_name + ": " + r.message;
+      std::fprintf(stderr, "sph-viewer: the server refused Hello: %s: %s\n", r.code_name.c_str(),
+                   r.message.c_str());
+      if (!options_.screenshot.empty() || options_.bench_seconds > 0) exit_code_ = 3;
+      return;
+    }
+    session_.hello_ok = true;
+    session_.server_name = r.server_name;
+    session_.server_major = r.server_major;
+    session_.server_minor = r.server_minor;
+    if (!r.decls.empty()) session_.decls = r.decls;
+    if (!r.values.empty()) session_.values = r.values;
+    if (!r.scene.empty()) session_.scene = r.scene;
+    session_.add_log("connected to " + r.server_name);
+
+    // --set NAME=VALUE: one all-or-nothing batch, typed by the server's declarations
+    if (!options_.sets.empty() && !sets_applied_) {
+      Request set;
+      set.kind = RequestKind::kSetParams;
+      for (const std::string& text : options_.sets) {
+        std::string error;
+        std::optional<ParamValue> v = parse_assignment(text, session_.decls, &error);
+        if (!v) {
+          std::fprintf(stderr, "sph-viewer: --set %s\n", error.c_str());
+          exit_code_ = 2;
+          return;
+        }
+        set.values.push_back(std::move(*v));
+      }
+      set_id_ = net_->send(std::move(set));
+    }
+    send(RequestKind::kListScenes);
+    send(RequestKind::kGetStatus);
+    return;
+  }
+
+  if (set_id_ != 0 && r.request_id == set_id_) {
+    if (r.ok()) {
+      sets_applied_ = true;
+      set_applied_step_ = r.applied_step;
+      if (!r.values.empty()) session_.values = r.values;
+      std::fprintf(stderr, "sph-viewer: --set applied at step %llu\n",
+                   static_cast<unsigned long long>(r.applied_step));
+    } else if (r.timed_out) {
+      start_handshake();  // the server may have restarted: start over
+    } else {
+      std::fprintf(stderr, "sph-viewer: the server rejected --set: %s%s%s: %s\n",
+                   r.code_name.c_str(), r.field.empty() ? "" : " for ", r.field.c_str(),
+                   r.message.c_str());
+      session_.param_errors[r.field] = {r.code_name, r.message};
+      exit_code_ = 3;
+    }
+    return;
+  }
+
+  if (!r.ok()) {
+    if (r.kind == RequestKind::kSetParams && !r.field.empty() && !r.timed_out) {
+      session_.param_errors[r.field] = {r.code_name, r.message};
+    } else {
+      session_.last_error =
+          std::string(request_kind_name(r.kind)) + ": " + r.code_name + ": " + r.message;
+    }
+    return;
+  }
+  session_.last_error.clear();
+  switch (r.kind) {
+    case RequestKind::kListParams:
+      session_.decls = r.decls;
+      break;
+    case RequestKind::kSetParams:
+    case RequestKind::kGetParams:
+      if (!r.values.empty()) session_.values = r.values;
+      break;
+    case RequestKind::kListScenes:
+      session_.scenes = r.scenes;
+      if (!r.scene.empty()) session_.scene = r.scene;
+      break;
+    case RequestKind::kGetStatus:
+      if (r.status) {
+        session_.run_state = r.status->run_state;
+        session_.color_field = r.status->color_field;
+        if (!r.status->scene.empty()) session_.scene = r.status->scene;
+      }
+      break;
+    default:
+      break;
+  }
+}
+
+void App::handle_event(const Event& e) {
+  switch (e.kind) {
+    case EventKind::kParamsChanged:
+      session_.values = e.values;
+      session_.add_log("parameters changed" + (e.client.empty() ? "" : " by " + e.client) +
+                       (e.reset ? " (scene reset)" : ""));
+      break;
+    case EventKind::kRunStateChanged:
+      session_.run_state = e.run_state;
+      session_.add_log(std::string(run_state_name(e.run_state)) + " at step " +
+                       std::to_string(e.step));
+      break;
+    case EventKind::kSceneLoaded:
+      session_.scene = e.name;
+      session_.add_log("scene " + e.name + " loaded, " + std::to_string(e.particle_count) +
+                       " particles");
+      send(RequestKind::kGetParams);
+      break;
+    case EventKind::kWarning:
+      session_.last_error = "warning: " + e.message;
+      session_.add_log("warning at step " + std::to_string(e.step) + ": " + e.message);
+      break;
+    case EventKind::kStats:
+      session_.stats = e.stats;
+      break;
+    case EventKind::kOther:
+      break;
+  }
+}
+
+void App::handle_frame(const zmq::message_t& msg) {
+  const wire::Frame* f = wire::GetFrame(msg.data());
+  const Clock::time_point now = Clock::now();
+
+  // a sequence going backwards or a long silence: a new server (or the old one back)
+  const bool resumed = session_.have_frame &&
+                       (f->sequence() < session_.sequence || now - last_frame_time_ > kStaleAfter);
+  if (resumed) {
+    session_.add_log("stream resumed: handshaking again");
+    std::fprintf(stderr,
+                 "sph-viewer: frame stream resumed (server restarted?): handshaking again\n");
+    start_handshake();
+  } else if (session_.have_frame && f->sequence() > session_.sequence + 1) {
+    session_.dropped_frames += f->sequence() - session_.sequence - 1;
+  }
+  last_frame_time_ = now;
+
+  particles_->upload(*f);
+  if (f->domain_min() && f->domain_max()) {
+    const glm::vec3 lo(f->domain_min()->x(), f->domain_min()->y(), f->domain_min()->z());
+    const glm::vec3 hi(f->domain_max()->x(), f->domain_max()->y(), f->domain_max()->z());
+    if (!session_.have_frame || lo != domain_min_ || hi != domain_max_) {
+      domain_min_ = lo;
+      domain_max_ = hi;
+      box_->set_box(lo, hi);
+      camera_.frame(lo, hi);  // with the aspect of the last drawn loop
+    }
+  }
+  session_.have_frame = true;
+  session_.sequence = f->sequence();
+  session_.step = f->step();
+  session_.sim_time = f->sim_time();
+  session_.particles = f->particle_count();
+  session_.stats = decode_stats(f->stats());
+  if (session_.stats.run_state != RunState::kUnknown) session_.run_state = session_.stats.run_state;
+  session_.color_field = static_cast<int>(f->color_field());
+  session_.color_min = f->color_min();
+  session_.color_max = f->color_max();
+  if (f->scene() && session_.scene.empty()) session_.scene = f->scene()->str();
+  const float latency = static_cast<float>(realtime_ns() - f->publish_time_ns()) * 1e-6f;
+  session_.latency_ms =
+      session_.latency_ms == 0.0f ? latency : 0.9f * session_.latency_ms + 0.1f * latency;
+
+  ++frames_total_;
+  ++bench_frames_received_;
+  // the screenshot counts frames that show the --set values (if any)
+  if (options_.sets.empty() || (sets_applied_ && f->step() >= set_applied_step_))
+    ++frames_for_screenshot_;
+  if (options_.bench_seconds > 0 && bench_start_ == Clock::time_point()) {
+    bench_start_ = now;
+    bench_frames_rendered_ = 0;
+    bench_frames_received_ = 0;
+  }
+}
+
+void App::handle_input() {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (!io.WantCaptureMouse) {
+    int ww = 0, wh = 0;
+    glfwGetWindowSize(window_, &ww, &wh);
+    const glm::vec2 d(io.MouseDelta.x, io.MouseDelta.y);
+    const bool moved = std::isfinite(d.x) && std::isfinite(d.y) && (d.x != 0.0f || d.y != 0.0f);
+    if (moved && io.MouseDown[0]) camera_.orbit(d);
+    if (moved && (io.MouseDown[1] || io.MouseDown[2])) camera_.pan(d, static_cast<float>(wh));
+    if (io.MouseWheel != 0.0f) camera_.zoom(io.MouseWheel);
+  }
+  if (io.WantCaptureKeyboard) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) glfwSetWindowShouldClose(window_, GLFW_TRUE);
+  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false))
+    send(session_.run_state == RunState::kPaused ? RequestKind::kResume : RequestKind::kPause);
+  if (ImGui::IsKeyPressed(GLFW_KEY_S, true)) send(RequestKind::kStep);
+  if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) send(RequestKind::kReset);
+  if (ImGui::IsKeyPressed(GLFW_KEY_C, false)) {
+    Request r;
+    r.kind = RequestKind::kSetColorField;
+    r.color_field = (session_.color_field + 1) % kColorFieldCount;
+    send(std::move(r));
+  }
+  if (ImGui::IsKeyPressed(GLFW_KEY_H, false)) session_.show_panel = !session_.show_panel;
+  if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) camera_.reset();
+}
+
+void App::render_scene(int fb_width, int fb_height) {
+  glViewport(0, 0, fb_width, fb_height);
+  glClearColor(0.075f, 0.085f, 0.105f, 1.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  // the scene gets the part of the window the panel leaves free (framebuffer pixels: HiDPI)
+  int ww = 0, wh = 0;
+  glfwGetWindowSize(window_, &ww, &wh);
+  const float px_scale = ww > 0 ? static_cast<float>(fb_width) / static_cast<float>(ww) : 1.0f;
+  int x0 = static_cast<int>(covered_left_px_ * px_scale);
+  if (x0 > fb_width / 2) x0 = 0;
+  glViewport(x0, 0, fb_width - x0, fb_height);
+  fb_width -= x0;
+  camera_.set_aspect(static_cast<float>(fb_width) / static_cast<float>(std::max(fb_height, 1)));
+  if (!session_.have_frame) return;
+
+  const glm::mat4 view = camera_.view();
+  const glm::mat4 proj = camera_.projection();
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  box_->draw(proj * view, session_.show_floor);
+  // the light sits above and to the left of the camera, wherever the camera goes
+  const glm::vec3 light_view = glm::normalize(glm::vec3(-0.4f, 0.7f, 0.6f));
+  const glm::vec3 light_world = glm::vec3(glm::inverse(view) * glm::vec4(light_view, 0.0f));
+  particles_->draw({view, proj, static_cast<float>(fb_height), light_world}, *colormap_);
+  glDisable(GL_DEPTH_TEST);
+}
+
+void App::update_connection() {
+  if (!session_.have_frame) {
+    session_.connection = Connection::kWaiting;
+  } else if (Clock::now() - last_frame_time_ > kStaleAfter) {
+    session_.connection = Connection::kReconnecting;
+  } else {
+    session_.connection = Connection::kConnected;
+  }
+  session_.counters = net_->counters();
+}
+
+std::optional<int> App::check_headless(bool screenshot_ready) {
+  if (exit_code_) return exit_code_;
+  const Clock::time_point now = Clock::now();
+  const bool headless = !options_.screenshot.empty() || options_.bench_seconds > 0;
+  if (options_.timeout_ms > 0) {
+    const auto limit = std::chrono::milliseconds(options_.timeout_ms);
+    if (!session_.have_frame && now - start_time_ > limit) {
+      std::fprintf(stderr,
+                   "sph-viewer: no server: no frame from %s within %d ms (is sph-server running "
+                   "there? see --server/--frames)\n",
+                   options_.endpoints.frames.c_str(), options_.timeout_ms);
+      return 2;
+    }
+    if (headless && session_.have_frame && now - last_frame_time_ > limit) {
+      std::fprintf(stderr, "sph-viewer: frames from %s stopped for %d ms\n",
+                   options_.endpoints.frames.c_str(), options_.timeout_ms);
+      return 2;
+    }
+  }
+  if (screenshot_ready) {
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window_, &w, &h);
+    std::string error;
+    if (!write_screenshot(options_.screenshot, w, h, &error)) {
+      std::fprintf(stderr, "sph-viewer: %s\n", error.c_str());
+      return 4;
+    }
+    const NetCounters c = net_->counters();
+    std::printf(
+        "sph-viewer: wrote %s (%dx%d) after %llu frames, step %llu, %u particles; "
+        "frames received %llu, rejected %llu (wrong version %llu), dropped %llu\n",
+        options_.screenshot.c_str(), w, h, static_cast<unsigned long long>(frames_total_),
+        static_cast<unsigned long long>(session_.step), session_.particles,
+        static_cast<unsigned long long>(c.frames_received),
+        static_cast<unsigned long long>(c.frames_rejected),
+        static_cast<unsigned long long>(c.frames_bad_version),
+        static_cast<unsigned long long>(session_.dropped_frames));
+  }
+  if (options_.bench_seconds > 0 && bench_start_ != Clock::time_point()) {
+    const double elapsed = seconds(now - bench_start_);
+    if (elapsed >= options_.bench_seconds) {
+      std::printf(
+          "sph-viewer bench: %u particles, %.1f fps rendered, %.1f frames/s received, "
+          "%dx%d, %s\n",
+          session_.particles, static_cast<double>(bench_frames_rendered_) / elapsed,
+          static_cast<double>(bench_frames_received_) / elapsed, options_.width, options_.height,
+          reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+      return 0;
+    }
+  }
+  if (screenshot_ready) return 0;
+  return std::nullopt;
+}
+
+int App::run() {
+  if (!init_window()) return 1;
+  net_ = std::make_unique<NetClient>(options_.endpoints, options_.request_timeout_ms);
+  start_time_ = Clock::now();
+  fps_window_start_ = start_time_;
+  start_handshake();
+
+  std::vector<Reply> replies;
+  std::vector<Event> events;
+  int loops_with_frames = 0;  // ImGui needs a couple of frames to lay out auto-sized windows
+  std::string title;
+  while (!glfwWindowShouldClose(window_)) {
+    const Clock::time_point loop_start = Clock::now();
+    glfwPollEvents();
+
+    replies.clear();
+    net_->take_replies(&replies);
+    for (const Reply& r : replies) handle_reply(r);
+    events.clear();
+    net_->take_events(&events);
+    for (const Event& e : events) handle_event(e);
+    if (std::optional<zmq::message_t> msg = net_->take_frame()) handle_frame(*msg);
+    update_connection();
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    handle_input();
+    PanelOutput panel = panel_.draw(session_);
+    for (Request& r : panel.requests) send(std::move(r));
+    if (panel.reset_camera) camera_.reset();
+    covered_left_px_ = session_.show_panel ? panel.covered_left_px : 0.0f;
+    if (session_.have_frame) draw_legend(session_);
+    draw_connection_notice(session_);
+    ImGui::Render();
+
+    int fbw = 0, fbh = 0;
+    glfwGetFramebufferSize(window_, &fbw, &fbh);
+    render_scene(fbw, fbh);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+    if (session_.have_frame) ++loops_with_frames;
+    const bool shot = !options_.screenshot.empty() && loops_with_frames >= 3 &&
+                      frames_for_screenshot_ >= static_cast<uint64_t>(options_.after_frames);
+    if (std::optional<int> code = check_headless(shot)) return *code;
+    glfwSwapBuffers(window_);
+    ++bench_frames_rendered_;
+
+    // viewer fps over half-second windows, and the title
+    ++fps_window_frames_;
+    const double window_s = seconds(Clock::now() - fps_window_start_);
+    if (window_s >= 0.5) {
+      session_.fps = static_cast<float>(fps_window_frames_ / window_s);
+      fps_window_frames_ = 0;
+      fps_window_start_ = Clock::now();
+    }
+    const std::string want = "sph-viewer - " +
+                             (session_.scene.empty() ? std::string("(no scene)") : session_.scene) +
+                             " - " + options_.endpoints.frames;
+    if (want != title) {
+      title = want;
+      glfwSetWindowTitle(window_, title.c_str());
+    }
+
+    if (options_.max_fps > 0)
+      std::this_thread::sleep_until(loop_start +
+                                    std::chrono::microseconds(1000000 / options_.max_fps));
+  }
+  return 0;
+}
+
+}  // namespace sph::viewer

@@ -1,0 +1,82 @@
+// The viewer application: window, main loop, and the glue between the network client, the
+// session state, the renderers and the panel. Headless modes (--screenshot, --bench) run the
+// same loop and exit once they have what they came for.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "box_renderer.h"
+#include "camera.h"
+#include "colormap.h"
+#include "net_client.h"
+#include "options.h"
+#include "panel.h"
+#include "particle_renderer.h"
+#include "session.h"
+
+struct GLFWwindow;
+
+namespace sph::viewer {
+
+class App {
+ public:
+  explicit App(Options options);
+  ~App();
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  // Runs until the window closes or a headless mode is done; returns the exit code.
+  int run();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  bool init_window();
+  void start_handshake();
+  void handle_reply(const Reply& r);
+  void handle_event(const Event& e);
+  void handle_frame(const zmq::message_t& msg);
+  void handle_input();
+  void send(Request r);
+  void send(RequestKind kind);
+  void render_scene(int fb_width, int fb_height);
+  std::optional<int> check_headless(bool frame_drawn);
+  void update_connection();
+
+  Options options_;
+  Session session_;
+  std::unique_ptr<NetClient> net_;
+  GLFWwindow* window_ = nullptr;
+  bool imgui_ready_ = false;
+
+  std::unique_ptr<ParticleRenderer> particles_;
+  std::unique_ptr<BoxRenderer> box_;
+  std::unique_ptr<ColormapTexture> colormap_;
+  Camera camera_;
+  Panel panel_;
+  glm::vec3 domain_min_{0.0f}, domain_max_{0.0f};
+  float covered_left_px_ = 0.0f;  // window pixels hidden by the panel, from the last loop
+
+  // handshake: Hello, then the --set values, then ListScenes
+  uint64_t hello_id_ = 0;
+  uint64_t set_id_ = 0;
+  bool sets_applied_ = false;  // the --set batch was accepted by this server instance
+  uint64_t set_applied_step_ = 0;
+  std::optional<int> exit_code_;  // set when the app decided to stop
+
+  // frames and timing
+  Clock::time_point start_time_;
+  Clock::time_point last_frame_time_;
+  Clock::time_point bench_start_;
+  uint64_t bench_frames_rendered_ = 0;
+  uint64_t bench_frames_received_ = 0;
+  uint64_t frames_for_screenshot_ = 0;
+  uint64_t frames_total_ = 0;
+  Clock::time_point fps_window_start_;
+  int fps_window_frames_ = 0;
+};
+
+}  // namespace sph::viewer

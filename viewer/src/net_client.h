@@ -1,0 +1,92 @@
+// The viewer's network side, on its own thread so that a slow or absent server never stalls the
+// window. One thread owns all three sockets (ZeroMQ sockets are not thread-safe):
+//  - frames: SUB with CONFLATE (only the newest frame matters), drained on every wake-up;
+//  - events: SUB, every message kept;
+//  - control: DEALER with request ids; a request unanswered within the timeout is reported as
+//    timed out and the socket is closed and reopened (the guide's Lazy Pirate, DEALER flavour).
+// The render thread picks up results through take_*(), which never block for long.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+#include <zmq.hpp>
+
+#include "protocol.h"
+
+namespace sph::viewer {
+
+struct Endpoints {
+  std::string frames = "tcp://127.0.0.1:5555";
+  std::string events = "tcp://127.0.0.1:5556";
+  std::string control = "tcp://127.0.0.1:5557";
+};
+
+struct NetCounters {
+  uint64_t frames_received = 0;  // verified frames of our protocol major
+  uint64_t frames_rejected = 0;  // wrong identifier, wrong version or failed verification
+  uint64_t frames_bad_version = 0;
+  uint64_t events_received = 0;
+  uint64_t events_rejected = 0;
+  uint64_t replies_rejected = 0;  // unverifiable, or for a request we no longer wait for
+  uint64_t requests_timed_out = 0;
+};
+
+class NetClient {
+ public:
+  NetClient(Endpoints endpoints, int request_timeout_ms);
+  ~NetClient();
+  NetClient(const NetClient&) = delete;
+  NetClient& operator=(const NetClient&) = delete;
+
+  // Queues a request; returns its request id. Exactly one Reply with that id follows, from the
+  // server or a timed_out one made up here.
+  uint64_t send(Request request);
+
+  // The newest verified frame since the last call, if any; older ones were dropped.
+  std::optional<zmq::message_t> take_frame();
+  void take_events(std::vector<Event>* out);
+  void take_replies(std::vector<Reply>* out);
+  NetCounters counters() const;
+
+  const Endpoints& endpoints() const { return endpoints_; }
+
+ private:
+  struct Outgoing {
+    uint64_t id;
+    Request request;
+  };
+  struct Pending {
+    uint64_t id;
+    RequestKind kind;
+    int64_t deadline_ms;
+  };
+
+  void run();
+  zmq::socket_t open_control(zmq::context_t& ctx);
+  void drain_frames(zmq::socket_t& sub);
+  void drain_events(zmq::socket_t& sub);
+  void drain_replies(zmq::socket_t& dealer);
+
+  const Endpoints endpoints_;
+  const int request_timeout_ms_;
+
+  mutable std::mutex mutex_;  // guards everything below it
+  std::optional<zmq::message_t> frame_;
+  std::deque<Outgoing> outbox_;
+  std::vector<Event> events_;
+  std::vector<Reply> replies_;
+  NetCounters counters_;
+
+  std::vector<Pending> pending_;  // net thread only
+  std::atomic<uint64_t> next_id_{1};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace sph::viewer

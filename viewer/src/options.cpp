@@ -1,0 +1,66 @@
+#include "options.h"
+
+#include <CLI/CLI.hpp>
+
+namespace sph::viewer {
+
+std::optional<int> parse_options(int argc, char** argv, Options* o) {
+  CLI::App app{"sph-viewer: live OpenGL view of an sph-server's frames, with parameter control"};
+  std::string server;
+  app.add_option(
+      "--server", server,
+      "Server host: sets the frames/events/control endpoints to tcp://HOST:5555/5556/5557");
+  auto* frames = app.add_option("--frames", o->endpoints.frames, "Frames endpoint (PUB)")
+                     ->capture_default_str();
+  auto* events = app.add_option("--events", o->endpoints.events, "Events endpoint (PUB)")
+                     ->capture_default_str();
+  auto* control = app.add_option("--control", o->endpoints.control, "Control endpoint (ROUTER)")
+                      ->capture_default_str();
+  app.add_option("--width", o->width, "Window width [px]")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 16384));
+  app.add_option("--height", o->height, "Window height [px]")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 16384));
+  app.add_option("--screenshot", o->screenshot,
+                 "Render --after-frames received frames, write this PNG and exit 0");
+  app.add_option("--after-frames", o->after_frames, "Frames to receive before the screenshot")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--set", o->sets, "NAME=VALUE sent with SetParams on connect (repeatable)");
+  app.add_option("--bench", o->bench_seconds,
+                 "Render unthrottled for SECONDS after the first frame, print FPS, exit")
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--timeout-ms", o->timeout_ms,
+                 "Exit non-zero when no frame arrived within MS (default: forever in a window, "
+                 "30000 with --screenshot/--bench)");
+  app.add_option("--request-timeout-ms", o->request_timeout_ms, "Control request timeout")
+      ->capture_default_str()
+      ->check(CLI::Range(50, 600000));
+  app.add_option("--max-fps", o->max_fps, "Frame rate cap, 0 = none")->capture_default_str();
+  app.add_flag("--hide-panel", o->hide_panel, "Start with the panel hidden (H toggles)");
+  app.add_flag("!--no-vsync", o->vsync, "Do not wait for vertical sync");
+  app.add_option("--yaw", o->yaw_deg, "Initial camera yaw [deg]")->capture_default_str();
+  app.add_option("--pitch", o->pitch_deg, "Initial camera pitch [deg]")->capture_default_str();
+  app.add_option("--shader-dir", o->shader_dir,
+                 "Folder with the *.vert/*.frag files (default: shaders/ next to the binary)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!server.empty()) {
+    if (frames->count() == 0) o->endpoints.frames = "tcp://" + server + ":5555";
+    if (events->count() == 0) o->endpoints.events = "tcp://" + server + ":5556";
+    if (control->count() == 0) o->endpoints.control = "tcp://" + server + ":5557";
+  }
+  const bool headless = !o->screenshot.empty() || o->bench_seconds > 0;
+  if (app.count("--timeout-ms") == 0 && headless) o->timeout_ms = 30000;
+  if (o->bench_seconds > 0) {
+    o->max_fps = 0;
+    o->vsync = false;
+  }
+  return std::nullopt;
+}
+
+}  // namespace sph::viewer

@@ -1,0 +1,33 @@
+// Command-line options of sph-viewer.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "net_client.h"
+
+namespace sph::viewer {
+
+struct Options {
+  Endpoints endpoints;
+  int width = 1280;
+  int height = 720;
+  std::string screenshot;  // write a PNG after `after_frames` frames, then exit
+  int after_frames = 30;
+  std::vector<std::string> sets;  // NAME=VALUE, sent with SetParams once connected
+  double bench_seconds = 0.0;     // > 0: render unthrottled for this long, print FPS, exit
+  int timeout_ms = 0;             // no first frame within this: exit non-zero (0 = wait forever)
+  int request_timeout_ms = 2000;
+  int max_fps = 60;  // 0 = unthrottled
+  bool hide_panel = false;
+  bool vsync = true;
+  float yaw_deg = 35.0f;
+  float pitch_deg = 25.0f;
+  std::string shader_dir;  // empty: next to the binary, then the source tree
+};
+
+// Parses argv; on --help or an error prints and returns the exit code to use.
+std::optional<int> parse_options(int argc, char** argv, Options* out);
+
+}  // namespace sph::viewer

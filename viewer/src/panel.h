@@ -1,0 +1,37 @@
+// The ImGui control panel: connection and server stats, viewer figures, run controls, scene and
+// colour-field selectors, and a parameter editor generated from the server's ParamDecls.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "protocol.h"
+#include "session.h"
+
+namespace sph::viewer {
+
+struct PanelOutput {
+  std::vector<Request> requests;  // to send
+  bool reset_camera = false;
+  float covered_left_px = 0.0f;  // window pixels the panel hides on the left (0: none)
+};
+
+class Panel {
+ public:
+  // Draws the panel (when shown) and the "waiting" screen; call between NewFrame and Render.
+  PanelOutput draw(Session& session);
+
+ private:
+  void draw_params(Session& s, PanelOutput* out);
+  bool edit_param(const ParamDecl& d, ParamValue* v);
+
+  // values being edited, so the widget keeps its value until the edit is finished and sent
+  std::map<std::string, ParamValue> editing_;
+  int scene_index_ = 0;
+};
+
+// The centred "waiting for <address>" / "reconnecting" notice.
+void draw_connection_notice(const Session& session);
+
+}  // namespace sph::viewer

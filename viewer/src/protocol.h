@@ -1,0 +1,155 @@
+// Plain C++ values for what the viewer sends and receives, and the only code that turns them
+// into FlatBuffers and back. Every inbound buffer is verified (Verifier + file identifier)
+// before a field is read; a buffer that fails is reported, never used.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "wire.h"
+
+namespace sph::viewer {
+
+enum class ParamType : uint8_t { kNumber = 0, kVector3 = 1, kChoice = 2 };
+enum class Mutability : uint8_t { kLive = 0, kNeedsReset = 1, kReadOnly = 2 };
+enum class RunState : uint8_t { kRunning = 0, kPaused = 1, kStepping = 2, kUnknown = 255 };
+
+std::string_view run_state_name(RunState state);
+
+// The colour fields of frame.fbs, by their wire number.
+inline constexpr int kColorFieldCount = 4;
+std::string_view color_field_name(int field);
+std::string_view color_field_unit(int field);
+
+struct ParamValue {
+  std::string name;
+  ParamType type = ParamType::kNumber;
+  double number = 0.0;
+  std::array<double, 3> vector{};
+  std::string text;
+};
+
+struct ParamDecl {
+  std::string name;
+  std::string unit;
+  std::string description;
+  ParamType type = ParamType::kNumber;
+  double min = 0.0;
+  double max = 0.0;
+  ParamValue default_value;
+  Mutability mutability = Mutability::kLive;
+  std::vector<std::string> choices;
+};
+
+struct Stats {
+  float step_ms = 0, steps_per_second = 0, particle_steps_per_second = 0;
+  float avg_density_error = 0, max_density_error = 0, max_speed = 0, kinetic_energy = 0;
+  float avg_neighbors = 0, dt = 0, realtime_ratio = 0;
+  RunState run_state = RunState::kUnknown;
+};
+
+Stats decode_stats(const wire::Stats* stats);
+std::string format_value(const ParamValue& value);
+
+// "NAME=VALUE" from the command line. The type comes from the declaration when the server
+// declared NAME, else from the text ("1,2,3" a vector, a number, anything else a choice).
+std::optional<ParamValue> parse_assignment(std::string_view text,
+                                           const std::vector<ParamDecl>& decls, std::string* error);
+
+enum class RequestKind : uint8_t {
+  kHello,
+  kListParams,
+  kGetParams,
+  kSetParams,
+  kPause,
+  kResume,
+  kStep,
+  kReset,
+  kLoadScene,
+  kListScenes,
+  kGetStatus,
+  kSetColorField,
+};
+std::string_view request_kind_name(RequestKind kind);
+
+struct Request {
+  RequestKind kind = RequestKind::kHello;
+  std::vector<ParamValue> values;  // SetParams
+  uint32_t count = 1;              // Step
+  std::string scene;               // LoadScene (by name)
+  int color_field = 0;             // SetColorField
+  std::string client_name;         // Hello
+};
+
+struct Status {
+  RunState run_state = RunState::kUnknown;
+  uint64_t step = 0;
+  double sim_time = 0.0;
+  uint32_t particle_count = 0;
+  std::string scene;
+  Stats stats;
+  int color_field = 0;
+};
+
+struct Reply {
+  uint64_t request_id = 0;
+  RequestKind kind = RequestKind::kHello;
+  bool timed_out = false;  // no answer within the timeout (made up by the client, not the server)
+  int code = 0;            // wire ErrorCode, 0 = OK
+  std::string code_name;
+  std::string message;
+  std::string field;
+  uint64_t applied_step = 0;
+  // Bodies, filled when the server sent them.
+  uint16_t server_major = 0, server_minor = 0;
+  std::string server_name;
+  std::vector<ParamDecl> decls;
+  std::vector<ParamValue> values;
+  std::string scene;
+  std::vector<std::string> scenes;
+  std::optional<Status> status;
+
+  bool ok() const { return !timed_out && code == 0; }
+};
+
+enum class EventKind : uint8_t {
+  kParamsChanged,
+  kRunStateChanged,
+  kSceneLoaded,
+  kWarning,
+  kStats,
+  kOther,  // a body added to the schema after this viewer was built
+};
+
+struct Event {
+  EventKind kind = EventKind::kStats;
+  uint64_t sequence = 0;
+  std::vector<ParamValue> values;  // ParamsChanged
+  uint64_t request_id = 0;
+  std::string client;
+  bool reset = false;
+  RunState run_state = RunState::kUnknown;  // RunStateChanged
+  uint64_t step = 0;
+  std::string name;  // SceneLoaded
+  uint32_t particle_count = 0;
+  int warning_code = 0;  // Warning
+  std::string message;
+  Stats stats;  // StatsUpdate
+  double sim_time = 0.0;
+};
+
+std::vector<uint8_t> encode_request(uint64_t request_id, const Request& request);
+
+// Decoding verifies first; nullopt means the buffer failed verification or the identifier.
+std::optional<Reply> decode_reply(const void* data, size_t size);
+std::optional<Event> decode_event(const void* data, size_t size);
+
+enum class FrameCheck : uint8_t { kOk, kWrongIdentifier, kMalformed, kWrongVersion };
+FrameCheck check_frame(const void* data, size_t size);
+
+}  // namespace sph::viewer

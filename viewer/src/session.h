@@ -1,0 +1,70 @@
+// What the viewer knows about the server and itself: filled by the app from replies, events
+// and frames, shown (and edited) by the panel.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "net_client.h"
+#include "protocol.h"
+
+namespace sph::viewer {
+
+enum class Connection : uint8_t { kWaiting, kConnected, kReconnecting };
+
+struct ServerError {
+  std::string code_name;
+  std::string message;
+};
+
+struct Session {
+  Endpoints endpoints;
+  Connection connection = Connection::kWaiting;
+
+  // from Hello / ListParams / GetParams / events
+  bool hello_ok = false;
+  std::string server_name;
+  uint16_t server_major = 0, server_minor = 0;
+  std::vector<ParamDecl> decls;
+  std::vector<ParamValue> values;
+  std::map<std::string, ServerError> param_errors;  // by parameter name
+  std::string last_error;                           // the newest error not tied to a parameter
+  std::vector<std::string> scenes;
+  std::string scene;
+  RunState run_state = RunState::kUnknown;
+  std::deque<std::string> log;  // newest last
+
+  // from the newest frame
+  bool have_frame = false;
+  uint64_t sequence = 0, step = 0;
+  double sim_time = 0.0;
+  uint32_t particles = 0;
+  Stats stats;
+  int color_field = 0;
+  float color_min = 0.0f, color_max = 0.0f;
+
+  // the viewer's own figures
+  float fps = 0.0f;
+  float latency_ms = 0.0f;      // publish -> drawn, with the two clocks assumed in sync
+  uint64_t dropped_frames = 0;  // gaps in the frames' sequence numbers
+  NetCounters counters;
+
+  // view toggles
+  bool show_panel = true;
+  bool show_floor = true;
+
+  void add_log(std::string line) {
+    log.push_back(std::move(line));
+    while (log.size() > 8) log.pop_front();
+  }
+  const ParamValue* value(const std::string& name) const {
+    for (const ParamValue& v : values)
+      if (v.name == name) return &v;
+    return nullptr;
+  }
+};
+
+}  // namespace sph::viewer
