@@ -6,7 +6,10 @@
 #include <cmath>
 #include <string>
 
+#include <omp.h>
+
 #include "sph/neighbor_grid.h"
+#include "sph/neighborhood.h"
 #include "sph/scene.h"
 #include "sph/simulation.h"
 
@@ -44,7 +47,8 @@ void BM_FullStep(benchmark::State& state) {
   state.counters["threads"] = s.threads();
 }
 
-// Binning, counting sort, and one pass that visits every neighbour within h.
+// Binning, counting sort, permuting the positions into cell order, and one pass that visits
+// every neighbour within h through the solver's per-thread neighbourhood gather.
 void BM_NeighborSearch(benchmark::State& state) {
   const sph::Scene scene = lattice_scene(state.range(0));
   auto seeded = sph::seed_particles(scene, scene.params);
@@ -55,6 +59,7 @@ void BM_NeighborSearch(benchmark::State& state) {
   sph::NeighborGrid grid;
   grid.configure(scene.domain, h);
   std::vector<float> x(p.size()), y(p.size()), z(p.size());
+  std::vector<sph::Neighborhood> hoods(static_cast<size_t>(omp_get_max_threads()));
   uint64_t total = 0;
   for (auto _ : state) {
     grid.build(p.x.data(), p.y.data(), p.z.data(), p.size());
@@ -66,19 +71,27 @@ void BM_NeighborSearch(benchmark::State& state) {
       z[k] = p.z[order[k]];
     }
     uint64_t count = 0;
-#pragma omp parallel for schedule(static) reduction(+ : count)
-    for (long i = 0; i < n; ++i) {
-      sph::NeighborGrid::Range rows[sph::NeighborGrid::kMaxRows];
-      const int nr = grid.neighbor_rows(grid.cell_of_slot(i), rows);
-      int c = 0;
-      for (int r = 0; r < nr; ++r) {
+#pragma omp parallel reduction(+ : count)
+    {
+      sph::Neighborhood& nb = hoods[omp_get_thread_num()];
+      nb.invalidate();
+#pragma omp for schedule(static)
+      for (long i = 0; i < n; ++i) {
+        const uint32_t cell = grid.cell_of_slot(i);
+        if (cell != nb.cell()) nb.gather(grid, cell, {x.data(), y.data(), z.data()});
+        const float* nx = nb.field(0);
+        const float* ny = nb.field(1);
+        const float* nz = nb.field(2);
+        const float xi = x[i], yi = y[i], zi = z[i];
+        const size_t m = nb.padded();
+        int c = 0;
 #pragma omp simd reduction(+ : c)
-        for (uint32_t j = rows[r].begin; j < rows[r].end; ++j) {
-          const float dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+        for (size_t j = 0; j < m; ++j) {
+          const float dx = xi - nx[j], dy = yi - ny[j], dz = zi - nz[j];
           c += dx * dx + dy * dy + dz * dz < h2 ? 1 : 0;
         }
+        count += static_cast<uint64_t>(c - 1);
       }
-      count += static_cast<uint64_t>(c - 1);
     }
     total = count;
     benchmark::DoNotOptimize(total);

@@ -1,8 +1,10 @@
 // sph-server: parse the command line, start the server, wait for SIGINT/SIGTERM (or the end
 // of a batch run), stop cleanly and exit 0.
 #include <signal.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 
 #include "cli.h"
@@ -21,6 +23,15 @@ sigset_t block_stop_signals() {
   return set;
 }
 
+// OpenMP reads OMP_WAIT_POLICY once, when the program loads. A realtime-paced server sleeps
+// between steps, where spinning OpenMP workers would keep a core busy for nothing (and starve a
+// viewer on the same machine). Unless the user chose a policy, re-execute once with "passive".
+void prefer_passive_openmp_wait(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  setenv("OMP_WAIT_POLICY", "passive", 1);
+  execv("/proc/self/exe", argv);  // returns only on failure: then carry on as we are
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -28,6 +39,7 @@ int main(int argc, char** argv) {
   auto parsed = sph::server::parse_command_line(argc, argv);
   if (const int* code = std::get_if<int>(&parsed)) return *code;
   const auto& options = std::get<sph::server::ServerOptions>(parsed);
+  if (options.pace == sph::server::Pace::kRealtime) prefer_passive_openmp_wait(argv);
 
   sph::server::Logger log(options.log_level);
   auto server = sph::server::Server::open(options, log);

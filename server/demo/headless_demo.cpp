@@ -12,6 +12,7 @@
 namespace {
 
 struct Options {
+  bool params_markdown = false;  // print the parameter registry as a Markdown table and exit
   std::string scene = "dam_break";
   double seconds = 0;   // wall-clock limit, 0 = none
   double sim_time = 0;  // simulated-time limit, 0 = none
@@ -23,6 +24,10 @@ bool parse(int argc, char** argv, Options& o) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
     if (a == "--help" || a == "-h") return false;
+    if (a == "--params-markdown") {
+      o.params_markdown = true;
+      continue;
+    }
     if (!has_value) {
       std::fprintf(stderr, "sph-headless: %s needs a value\n", a.c_str());
       return false;
@@ -52,13 +57,40 @@ bool parse(int argc, char** argv, Options& o) {
 
 }  // namespace
 
+// The README's parameter table, generated from the registry (a test keeps them equal).
+void print_params_markdown() {
+  std::printf("| name | unit | range | default | when | meaning |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (const sph::ParamDecl& d : sph::param_decls()) {
+    std::string range;
+    if (d.type == sph::ParamType::kChoice) {
+      for (auto c : d.choices) range += (range.empty() ? "" : ", ") + std::string(c);
+    } else if (d.mutability != sph::ParamMutability::kReadOnly) {
+      range = sph::format_param_value(d.min) + " … " + sph::format_param_value(d.max);
+      if (d.type == sph::ParamType::kVec3) range += " each";
+    }
+    const std::string def = d.mutability == sph::ParamMutability::kReadOnly
+                                ? std::string("derived")
+                                : sph::format_param_value(d.default_value);
+    std::printf("| `%.*s` | %.*s | %s | %s | %.*s | %.*s |\n", static_cast<int>(d.name.size()),
+                d.name.data(), static_cast<int>(d.unit.size()), d.unit.data(), range.c_str(),
+                def.c_str(), static_cast<int>(sph::param_mutability_name(d.mutability).size()),
+                sph::param_mutability_name(d.mutability).data(),
+                static_cast<int>(d.description.size()), d.description.data());
+  }
+}
+
 int main(int argc, char** argv) {
   Options opt;
   if (!parse(argc, argv, opt)) {
     std::fprintf(stderr,
                  "usage: sph-headless [--scene NAME|PATH] [--seconds WALL] [--sim-time T] "
-                 "[--threads N]\n");
+                 "[--threads N] | --params-markdown\n");
     return 2;
+  }
+  if (opt.params_markdown) {
+    print_params_markdown();
+    return 0;
   }
   auto scene = sph::load_scene(opt.scene);
   if (!scene) {

@@ -20,3 +20,8 @@ add_executable(sph_core_slow_tests dam_break_test.cpp)
 target_link_libraries(sph_core_slow_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_core_slow_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
 gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS "core;slow" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+
+add_test(NAME readme_params_table
+  COMMAND ${CMAKE_COMMAND} -DHEADLESS=$<TARGET_FILE:sph-headless> -DREADME=${PROJECT_SOURCE_DIR}/README.md
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_params.cmake)
+set_tests_properties(readme_params_table PROPERTIES LABELS core)

@@ -284,7 +284,9 @@ int cmd_watch(const GlobalOptions& g, const WatchOptions& w) {
         if (last_seq && f->sequence() > last_seq + 1) dropped += f->sequence() - last_seq - 1;
         last_seq = f->sequence();
         const auto* st = f->stats();
-        if (g.json) {
+        if (w.stats) {
+          // Frames only count here; the status line comes from the 1 Hz stats event.
+        } else if (g.json) {
           nlohmann::json j = {
               {"type", "Frame"},           {"sequence", f->sequence()},        {"step", f->step()},
               {"sim_time", f->sim_time()}, {"particles", f->particle_count()}, {"bytes", b.size()},
@@ -308,7 +310,19 @@ int cmd_watch(const GlobalOptions& g, const WatchOptions& w) {
               static_cast<const uint8_t*>(msg.data()) + msg.size());
       if (const wire::Event* e = protocol::verify_event(b)) {
         const auto j = to_json(*e);
-        if (g.json) {
+        const wire::StatsUpdate* su = e->body_as_StatsUpdate();
+        if (w.stats && su != nullptr && su->stats() != nullptr && !g.json) {
+          const wire::Stats* st = su->stats();
+          std::printf("step %-8" PRIu64 " | t %7.3f s | %6.0f steps/s | %.3g particle-steps/s | "
+                      "%u particles | avg rho err %+.2f%% | max speed %.2f m/s | dropped %" PRIu64
+                      "\n",
+                      su->step(), su->sim_time(), st->steps_per_second(),
+                      st->particle_steps_per_second(), su->particle_count(),
+                      100 * st->avg_density_error(), st->max_speed(), dropped);
+          std::fflush(stdout);
+        } else if (w.stats) {
+          if (e->body_type() != wire::EventBody_StatsUpdate) std::printf("event %s\n", j.dump().c_str());
+        } else if (g.json) {
           std::cout << j.dump() << std::endl;
         } else if (e->body_type() != wire::EventBody_StatsUpdate) {
           std::printf("event %s\n", j.dump().c_str());

@@ -19,6 +19,7 @@ struct WatchOptions {
   int count = 0;    // stop after this many frames (0: until interrupted)
   int idle_ms = 0;  // exit with the timeout code after this long without a message (0: never)
   bool no_events = false;
+  bool stats = false;  // one status line a second (from the stats events), no frame lines
 };
 
 int cmd_hello(const GlobalOptions& g);

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   watch->add_option("--count", w.count, "Exit 0 after this many frames");
   watch->add_option("--idle", w.idle_ms, "Exit 3 after this many ms without a message");
   watch->add_flag("--no-events", w.no_events, "Frames only");
+  watch->add_flag("--stats", w.stats, "One status line a second instead of a line per frame");
   watch->callback([&] { rc = cmd_watch(g, w); });
 
   try {

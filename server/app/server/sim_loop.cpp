@@ -17,15 +17,15 @@ constexpr double kMaxPacingLagS = 0.1;
 constexpr auto kMaxIdleWait = 100ms;
 
 std::string format_status(const SimState& s) {
-  char line[256];
+  const StepStats& st = s.stats.step;
+  char line[320];
   std::snprintf(line, sizeof line,
-                "%-8s step %-9" PRIu64
-                " t %8.3f s  %7.0f steps/s  %5.2fx realtime  "
-                "rho err %5.2f%%  %u particles",
+                "%-8s step %-8" PRIu64 " | t %7.3f s | %6.0f steps/s | %.3g particle-steps/s | "
+                "%4.2fx realtime | %u particles | avg rho err %+.2f%% | max speed %.2f m/s",
                 wire::EnumNameRunState(s.run_state), s.sim->step_count(), s.sim->time(),
-                s.stats.steps_per_second, s.stats.realtime_ratio,
-                100.0 * s.stats.step.max_density_error,
-                static_cast<unsigned>(s.sim->particles().size()));
+                s.stats.steps_per_second, s.stats.steps_per_second * st.particles,
+                s.stats.realtime_ratio, static_cast<unsigned>(s.sim->particles().size()),
+                100.0 * st.avg_density_error, st.max_speed);
   return line;
 }
 
@@ -171,7 +171,7 @@ void SimLoop::tick_second(Clock::time_point now) {
 
 void SimLoop::show_progress(Clock::time_point now) {
   next_progress_ = now + 250ms;
-  if (!options_.console) return;
+  if (!options_.console || !log_.is_terminal()) return;
   const double done = static_cast<double>(state_.sim->step_count());
   const double total = static_cast<double>(options_.batch_steps);
   const double frac = std::clamp(done / total, 0.0, 1.0);

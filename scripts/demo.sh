@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The README's demo command: installs what is missing, builds, and runs the default scene in
+# sph-server with sph-viewer attached. Without a display it runs the server headless and
+# prints one status line a second (sphctl watch) instead.
+# Usage: scripts/demo.sh [SCENE]     (SPH_DEMO_SECONDS=N stops after N seconds)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scene=${1:-dam_break}
+seconds=${SPH_DEMO_SECONDS:-0}
+
+scripts/install-deps.sh
+cmake --preset release >/dev/null
+cmake --build --preset release -j"$(nproc)" --target sph-server sphctl sph-viewer
+
+bin=build/release
+# Free ports, so a server already running on the defaults does not get in the way.
+ports=$(/usr/bin/python3 -c 'import socket
+s=[socket.socket() for _ in range(3)]
+[x.bind(("127.0.0.1",0)) for x in s]
+print(" ".join(str(x.getsockname()[1]) for x in s))')
+read -r pf pe pc <<<"$ports"
+frames=tcp://127.0.0.1:$pf events=tcp://127.0.0.1:$pe control=tcp://127.0.0.1:$pc
+
+server_args=(--scene "$scene" --frames "$frames" --events "$events" --control "$control")
+limit=()
+[ "$seconds" != 0 ] && limit=(timeout --foreground -s INT "$seconds")
+
+if [ -z "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+  # No display: the server alone, with its status line once a second (Ctrl-C stops it).
+  echo "no display: running sph-server headless (Ctrl-C to stop)"
+  if [ -t 2 ]; then
+    "${limit[@]}" "$bin/server/app/sph-server" "${server_args[@]}" || true
+  else
+    # Not on a terminal: print the status as lines, once a second, through sphctl.
+    "$bin/server/app/sph-server" "${server_args[@]}" --log-level warn &
+    server=$!
+    trap 'kill $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
+    "${limit[@]}" "$bin/tools/sphctl/sphctl" --control "$control" --events "$events" \
+      --frames "$frames" watch --stats || true
+  fi
+  exit 0
+fi
+
+"$bin/server/app/sph-server" "${server_args[@]}" --log-level warn &
+server=$!
+trap 'kill $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
+echo "sph-viewer on $frames (close the window or press Esc to stop)"
+"${limit[@]}" "$bin/viewer/sph-viewer" --frames "$frames" --events "$events" \
+  --control "$control" || true
