@@ -18,7 +18,7 @@ ctest --preset release --timeout 900
 
 echo "== asan+ubsan build (core)"
 cmake --preset asan
-cmake --build --preset asan -j"$jobs" --target sph_core_tests
+cmake --build --preset asan -j"$jobs"
 echo "== asan+ubsan tests (core, without the slow dam-break run)"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset asan --label-exclude slow --timeout 900
