@@ -44,9 +44,17 @@ find_package(nlohmann_json 3.10 REQUIRED)
 set(SPH_SCENE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
 set(SPH_SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
+# Before any add_subdirectory, so that every folder can register its tests.
+if(SPH_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(server/core)
 add_subdirectory(server/scene_io)
 add_subdirectory(server/demo)
+# The dam-break validation tool needs only the core (and CLI11, header-only).
+find_package(CLI11 REQUIRED)
+add_subdirectory(tools/dam_break)
 
 if(SPH_BUILD_SERVER)
   foreach(dir schema server/app tools)
@@ -61,7 +69,6 @@ if(SPH_BUILD_VIEWER AND SPH_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/
 endif()
 
 if(SPH_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

@@ -6,11 +6,11 @@ set -euo pipefail
 
 core_packages=(
   build-essential cmake ninja-build ccache pkg-config
-  libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev
 )
 full_packages=(
   "${core_packages[@]}"
-  libzmq3-dev cppzmq-dev flatbuffers-compiler libflatbuffers-dev libcli11-dev
+  libzmq3-dev cppzmq-dev flatbuffers-compiler libflatbuffers-dev
   python3 python3-zmq python3-flatbuffers python3-numpy python3-matplotlib
   libglfw3-dev libglm-dev python3-glad libimgui-dev libstb-dev
   xvfb xauth libgl1-mesa-dri libegl-mesa0 mesa-utils

@@ -8,6 +8,10 @@ add_library(sph_core STATIC
   src/neighborhood.cpp
   src/solver_factory.cpp
   src/solver_muller2003.cpp
+  src/boundary_akinci2012.cpp
+  src/surface_tension_akinci2013.cpp
+  src/solver_wcsph_becker2007.cpp
+  src/solver_dfsph_bender2015.cpp
   src/simulation.cpp
 )
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -18,7 +18,8 @@ TEST(DamBreak, TwoSecondsStayFiniteAndInside) {
     const auto& st = s.step();
     ASSERT_EQ(st.nonfinite_count, 0u) << "t = " << s.time();
     ASSERT_EQ(st.outside_count, 0u) << "t = " << s.time();
-    const double rms = std::sqrt(2 * st.kinetic_energy / (st.particles * s.params().particle_mass()));
+    const double rms =
+        std::sqrt(2 * st.kinetic_energy / (st.particles * s.params().particle_mass()));
     max_rms = std::max(max_rms, rms);
   }
   // The scene chose k for c = sqrt(k) >= 10 v with v ~ sqrt(2 g H): the bulk flow keeps that

@@ -19,11 +19,12 @@ TEST(Determinism, TwoRunsHashEqual) {
   EXPECT_EQ(run_hash(scene, 2, 300), run_hash(scene, 2, 300));
 }
 
+// dam_break has enough particles (31k) for the simulation to use every thread it is given.
 TEST(Determinism, OneAndTwoThreadsHashEqual) {
-  const auto scene = sph::test::shipped_scene("tiny");
-  const uint64_t one = run_hash(scene, 1, 300);
-  EXPECT_EQ(one, run_hash(scene, 2, 300));
-  EXPECT_EQ(one, run_hash(scene, 3, 300));
+  const auto scene = sph::test::shipped_scene("dam_break");
+  const uint64_t one = run_hash(scene, 1, 40);
+  EXPECT_EQ(one, run_hash(scene, 2, 40));
+  EXPECT_EQ(one, run_hash(scene, 3, 40));
 }
 
 TEST(Determinism, TwoSimulationsInOneProcessDoNotInteract) {

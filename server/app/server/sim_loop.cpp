@@ -20,7 +20,8 @@ std::string format_status(const SimState& s) {
   const StepStats& st = s.stats.step;
   char line[320];
   std::snprintf(line, sizeof line,
-                "%-8s step %-8" PRIu64 " | t %7.3f s | %6.0f steps/s | %.3g particle-steps/s | "
+                "%-8s step %-8" PRIu64
+                " | t %7.3f s | %6.0f steps/s | %.3g particle-steps/s | "
                 "%4.2fx realtime | %u particles | avg rho err %+.2f%% | max speed %.2f m/s",
                 wire::EnumNameRunState(s.run_state), s.sim->step_count(), s.sim->time(),
                 s.stats.steps_per_second, s.stats.steps_per_second * st.particles,

@@ -31,7 +31,8 @@ class NeighborGrid {
 
   // Bins n particles and computes the counting-sort permutation. Allocation-free once the
   // buffers have reached n particles and the configured cell count.
-  void build(const float* x, const float* y, const float* z, size_t n);
+  // threads <= 0: OpenMP's default team.
+  void build(const float* x, const float* y, const float* z, size_t n, int threads = 0);
 
   // order()[slot] = index (before sorting) of the particle that belongs in that slot.
   std::span<const uint32_t> order() const { return {order_.data(), count_}; }

@@ -16,7 +16,7 @@
 
 namespace sph {
 
-enum class SolverKind : uint8_t { kMuller2003 };
+enum class SolverKind : uint8_t { kMuller2003, kWcsphBecker2007, kDfsphBender2015 };
 
 std::string_view solver_name(SolverKind kind);
 
@@ -31,10 +31,26 @@ struct Params {
   // 0 clamps them, the usual free-surface treatment (Becker & Teschner 2007, sec. 3): the
   // density deficiency of surface particles is a kernel-truncation artefact, not tension.
   double negative_pressure_scale = 0.0;
-  double viscosity = 0.5;  // [Pa s] mu
+  double viscosity = 10.0;  // [Pa s] mu; damps the acoustic noise of a stiff k
   Vec3 gravity = {0.0, -9.81, 0.0};
   double time_step = 4e-4;        // [s]
   double wall_restitution = 0.3;  // [-] fraction of normal speed kept at a wall
+
+  // Adaptive solvers (wcsph_becker2007, dfsph_bender2015). For them time_step is the largest
+  // step allowed; the step actually taken follows the CFL, force and viscosity limits.
+  // [m/s] the scene's expected maximum speed; WCSPH's sound speed is c = 10 * this
+  // (Becker & Teschner 2007, sec. 3: c >= v_max / sqrt(0.01) keeps density errors near 1%).
+  double expected_max_speed = 4.0;
+  double cfl_number = 0.4;  // [-] lambda in dt <= lambda h_M / (c + v_max)
+  double xsph = 0.0;        // [-] XSPH velocity smoothing epsilon
+  // DFSPH (experimental, not in the registry yet): iteration limit and error targets.
+  double max_iterations = 100;             // [-] DFSPH iteration limit per solve
+  double density_error_target = 0.001;     // [-] DFSPH average density error target
+  double divergence_error_target = 0.001;  // [-] DFSPH average divergence error * dt target
+  double surface_tension = 0.0;            // [-] Akinci 2013 gamma; 0 = off
+
+  // c of the Tait equation (WCSPH), derived from expected_max_speed.
+  double sound_speed() const { return 10.0 * expected_max_speed; }
 
   double smoothing_length() const { return particle_spacing * smoothing_ratio; }
   // m = rho0 * spacing^3, so a resting lattice at the spacing has density ~rho0.

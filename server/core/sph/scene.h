@@ -21,11 +21,22 @@ struct FluidBlock {
   Vec3 velocity;        // initial velocity of every particle in the block
 };
 
+// A static solid inside the domain, sampled with boundary particles by the adaptive solvers
+// (Akinci et al. 2012). No fluid is seeded inside it (nor within half a spacing of it).
+struct Obstacle {
+  enum class Shape { kBox, kSphere } shape = Shape::kBox;
+  Box box;              // kBox; for kSphere the sphere's bounding box
+  Vec3 center;          // kSphere
+  double radius = 0.0;  // kSphere
+  friend bool operator==(const Obstacle&, const Obstacle&) = default;
+};
+
 struct Scene {
   std::string name;
   std::string description;
   Box domain;
   std::vector<FluidBlock> blocks;
+  std::vector<Obstacle> obstacles;     // optional "obstacles" field
   std::vector<ParamUpdate> overrides;  // applied over the defaults
   Params params;                       // defaults + overrides, validated
 };

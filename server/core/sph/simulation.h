@@ -7,6 +7,7 @@
 #include <memory>
 #include <span>
 
+#include "sph/boundary_akinci2012.h"
 #include "sph/neighbor_grid.h"
 #include "sph/params.h"
 #include "sph/particles.h"
@@ -46,6 +47,11 @@ class Simulation {
   const Box& domain() const { return scene_.domain; }
   const ParticleState& particles() const { return state_; }
   const StepStats& last_stats() const { return stats_; }
+  // What the solver reported for the last step (iterations, compression of adaptive solvers).
+  const SolverStepInfo& last_solver_info() const { return solver_info_; }
+  // Boundary particles of the walls and obstacles (built for solvers that use them; empty
+  // otherwise).
+  const BoundaryModel& boundary() const { return boundary_; }
   double time() const { return time_; }
   uint64_t step_count() const { return steps_; }
   // Radius of a particle for display: half the spacing.
@@ -61,6 +67,7 @@ class Simulation {
   Simulation() = default;
   Status seed();
   void sort_by_cell();
+  int team_size() const;  // threads worth waking for the current particle count
 
   // Partial statistics of a fixed block of slots (see step()).
   static constexpr size_t kStatsBlock = 4096;
@@ -76,6 +83,8 @@ class Simulation {
   ParticleState state_;
   NeighborGrid grid_;
   std::unique_ptr<Solver> solver_;
+  BoundaryModel boundary_;
+  SolverStepInfo solver_info_;
   std::vector<float> scratch_f_;
   std::vector<uint32_t> scratch_u_;
   std::vector<BlockStats> block_stats_;

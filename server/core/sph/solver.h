@@ -13,16 +13,27 @@
 
 namespace sph {
 
+class BoundaryModel;
+
 struct SolverContext {
   const Params& params;
   const Box& domain;
   const NeighborGrid& grid;  // built over the current positions; arrays already in slot order
   int threads;               // OpenMP threads to use (>= 1)
+  // Static boundary particles of the domain walls and obstacles (Akinci et al. 2012), built
+  // by the simulation for solvers whose uses_boundary() is true; nullptr otherwise.
+  const BoundaryModel* boundary = nullptr;
 };
 
 struct SolverStepInfo {
   double dt = 0;             // time step taken [s]
   double avg_neighbors = 0;  // neighbours within h per particle, self excluded
+  // Adaptive solvers: mean of max(rho/rho0 - 1, 0) over the fluid at the start of the step
+  // (the compression the previous step left), and the pressure-solver iterations it took.
+  double avg_compression = 0;
+  int density_iterations = 0;     // DFSPH constant-density solve
+  int divergence_iterations = 0;  // DFSPH divergence-free solve
+  double density_residual = 0;    // DFSPH predicted average density error at exit
 };
 
 class Solver {
@@ -36,6 +47,9 @@ class Solver {
   virtual void resize(size_t particles) = 0;
   // Bytes of per-particle scratch the solver holds.
   virtual size_t memory_bytes() const = 0;
+  // True when the solver wants SolverContext::boundary (boundary particles instead of the
+  // wall clamp).
+  virtual bool uses_boundary() const { return false; }
 };
 
 std::unique_ptr<Solver> make_solver(SolverKind kind);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 namespace sph {
 
 void NeighborGrid::configure(const Box& bounds, double min_cell_size, size_t max_cells) {
@@ -51,7 +53,8 @@ uint32_t NeighborGrid::cell_of(float x, float y, float z) const {
   return static_cast<uint32_t>(cx + nx_ * (cy + ny_ * cz));
 }
 
-void NeighborGrid::build(const float* x, const float* y, const float* z, size_t n) {
+void NeighborGrid::build(const float* x, const float* y, const float* z, size_t n, int threads) {
+  const int team = threads > 0 ? threads : omp_get_max_threads();
   count_ = n;
   if (particle_cell_.size() < n) {
     particle_cell_.resize(n);
@@ -61,7 +64,7 @@ void NeighborGrid::build(const float* x, const float* y, const float* z, size_t 
   // Bin: every particle's (clamped) cell. Independent per particle, so parallel.
   size_t clamped = 0;
   const long count = static_cast<long>(n);
-#pragma omp parallel for schedule(static) reduction(+ : clamped)
+#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : clamped)
   for (long i = 0; i < count; ++i) {
     bool c = false;
     const int cx = cell_coord(x[i], origin_[0], inv_cell_, nx_, c);

@@ -8,7 +8,8 @@
 namespace sph {
 namespace {
 
-constexpr std::array<std::string_view, 1> kSolverChoices = {"muller2003"};
+// dfsph_bender2015 is implemented but not offered until it passes the hydrostatic test.
+constexpr std::array<std::string_view, 2> kSolverChoices = {"muller2003", "wcsph_becker2007"};
 
 // A declaration plus how to read and write it in Params. Setters receive validated values.
 struct ParamEntry {
@@ -27,13 +28,19 @@ void set_number(Params& p, const ParamValue& v) {
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr size_t kParamCount = 17;
 
-const std::array<ParamEntry, 12>& entries() {
-  static const std::array<ParamEntry, 12> table = {{
+const std::array<ParamEntry, kParamCount>& entries() {
+  static const std::array<ParamEntry, kParamCount> table = {{
       {{"solver", "", "Pressure solver", ParamType::kChoice, 0, 0, std::string("muller2003"),
         ParamMutability::kLive, kSolverChoices},
        [](const Params& p) -> ParamValue { return std::string(solver_name(p.solver)); },
-       [](Params& p, const ParamValue&) { p.solver = SolverKind::kMuller2003; }},
+       [](Params& p, const ParamValue& v) {
+         const std::string& s = std::get<std::string>(v);
+         p.solver = s == "wcsph_becker2007"   ? SolverKind::kWcsphBecker2007
+                    : s == "dfsph_bender2015" ? SolverKind::kDfsphBender2015
+                                              : SolverKind::kMuller2003;
+       }},
       {{"particle_spacing",
         "m",
         "Lattice spacing of the seeded fluid; sets the particle mass",
@@ -95,7 +102,7 @@ const std::array<ParamEntry, 12>& entries() {
         ParamType::kNumber,
         0.0,
         1e4,
-        0.5,
+        10.0,
         ParamMutability::kLive,
         {}},
        get_number<&Params::viscosity>,
@@ -133,6 +140,50 @@ const std::array<ParamEntry, 12>& entries() {
         {}},
        get_number<&Params::wall_restitution>,
        set_number<&Params::wall_restitution>},
+      {{"expected_max_speed",
+        "m/s",
+        "Expected maximum fluid speed; WCSPH sound speed c = 10 x this (adaptive solvers)",
+        ParamType::kNumber,
+        0.01,
+        1000.0,
+        4.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::expected_max_speed>,
+       set_number<&Params::expected_max_speed>},
+      {{"cfl_number",
+        "",
+        "CFL factor lambda: dt <= lambda h/2 / (c + v_max); time_step caps dt (adaptive solvers)",
+        ParamType::kNumber,
+        0.01,
+        1.0,
+        0.4,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::cfl_number>,
+       set_number<&Params::cfl_number>},
+      {{"xsph",
+        "",
+        "XSPH velocity smoothing epsilon (WCSPH, DFSPH); 0 = off",
+        ParamType::kNumber,
+        0.0,
+        1.0,
+        0.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::xsph>,
+       set_number<&Params::xsph>},
+      {{"surface_tension",
+        "",
+        "Akinci 2013 surface tension coefficient gamma (WCSPH, DFSPH); 0 = off",
+        ParamType::kNumber,
+        0.0,
+        100.0,
+        0.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::surface_tension>,
+       set_number<&Params::surface_tension>},
       {{"particle_mass",
         "kg",
         "Mass of one particle, rho0 * spacing^3 (derived)",
@@ -155,13 +206,24 @@ const std::array<ParamEntry, 12>& entries() {
         {}},
        [](const Params& p) -> ParamValue { return p.smoothing_length(); },
        nullptr},
+      {{"sound_speed",
+        "m/s",
+        "WCSPH sound speed c = 10 x expected_max_speed (derived)",
+        ParamType::kNumber,
+        0.0,
+        kInf,
+        40.0,
+        ParamMutability::kReadOnly,
+        {}},
+       [](const Params& p) -> ParamValue { return p.sound_speed(); },
+       nullptr},
   }};
   return table;
 }
 
-const std::array<ParamDecl, 12>& decls() {
-  static const std::array<ParamDecl, 12> table = [] {
-    std::array<ParamDecl, 12> out{};
+const std::array<ParamDecl, kParamCount>& decls() {
+  static const std::array<ParamDecl, kParamCount> table = [] {
+    std::array<ParamDecl, kParamCount> out{};
     for (size_t i = 0; i < out.size(); ++i) out[i] = entries()[i].decl;
     return out;
   }();
@@ -182,8 +244,16 @@ std::string format_number(double v) {
 }
 
 std::string range_text(const ParamDecl& d) {
-  std::string s = "[" + format_number(d.min) + ", " + format_number(d.max) + "]";
-  if (!d.unit.empty()) s += " " + std::string(d.unit);
+  // Appended piece by piece: "[" + std::string&& trips GCC 12's -Wrestrict false positive.
+  std::string s = "[";
+  s += format_number(d.min);
+  s += ", ";
+  s += format_number(d.max);
+  s += "]";
+  if (!d.unit.empty()) {
+    s += " ";
+    s += d.unit;
+  }
   return s;
 }
 
@@ -248,6 +318,10 @@ std::string_view solver_name(SolverKind kind) {
   switch (kind) {
     case SolverKind::kMuller2003:
       return "muller2003";
+    case SolverKind::kWcsphBecker2007:
+      return "wcsph_becker2007";
+    case SolverKind::kDfsphBender2015:
+      return "dfsph_bender2015";
   }
   return "unknown";
 }

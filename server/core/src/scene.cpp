@@ -96,6 +96,44 @@ struct SceneReader {
     return b;
   }
 
+  Result<Obstacle> obstacle(const json& j, const std::string& field, const Box& domain) const {
+    if (!j.is_object()) return fail(field, "expected an object");
+    if (!j.contains("shape")) return fail(field + ".shape", "missing (box or sphere)");
+    if (!j["shape"].is_string()) return fail(field + ".shape", "expected a string");
+    const std::string shape = j["shape"].get<std::string>();
+    Obstacle o;
+    if (shape == "box") {
+      if (auto s = check_keys(j, field, {"shape", "min", "max"}); !s) return s.error();
+      auto bx = box(j, field);
+      if (!bx) return bx.error();
+      o.shape = Obstacle::Shape::kBox;
+      o.box = bx.value();
+    } else if (shape == "sphere") {
+      if (auto s = check_keys(j, field, {"shape", "center", "radius"}); !s) return s.error();
+      if (!j.contains("center")) return fail(field + ".center", "missing");
+      if (!j.contains("radius")) return fail(field + ".radius", "missing");
+      auto c = vec3(j["center"], field + ".center");
+      if (!c) return c.error();
+      auto r = number(j["radius"], field + ".radius");
+      if (!r) return r.error();
+      if (r.value() <= 0) return fail(field + ".radius", "must be positive");
+      o.shape = Obstacle::Shape::kSphere;
+      o.center = c.value();
+      o.radius = r.value();
+      o.box = {{o.center.x - o.radius, o.center.y - o.radius, o.center.z - o.radius},
+               {o.center.x + o.radius, o.center.y + o.radius, o.center.z + o.radius}};
+    } else {
+      return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
+    }
+    // An obstacle must overlap the domain, or it could never touch the fluid.
+    const Box& b = o.box;
+    if (b.max.x <= domain.min.x || b.min.x >= domain.max.x || b.max.y <= domain.min.y ||
+        b.min.y >= domain.max.y || b.max.z <= domain.min.z || b.min.z >= domain.max.z) {
+      return fail(field, "lies entirely outside the domain");
+    }
+    return o;
+  }
+
   Result<ParamUpdate> param(const std::string& name, const json& j) const {
     const std::string field = "params." + name;
     if (j.is_number()) return ParamUpdate{name, j.get<double>()};
@@ -115,6 +153,17 @@ bool inside_block(const FluidBlock& b, double x, double y, double z) {
   return dx * dx + dy * dy + dz * dz <= b.radius * b.radius;
 }
 
+// Inside the obstacle grown by margin.
+bool inside_obstacle(const Obstacle& o, double margin, double x, double y, double z) {
+  if (o.shape == Obstacle::Shape::kBox) {
+    return x >= o.box.min.x - margin && x <= o.box.max.x + margin && y >= o.box.min.y - margin &&
+           y <= o.box.max.y + margin && z >= o.box.min.z - margin && z <= o.box.max.z + margin;
+  }
+  const double dx = x - o.center.x, dy = y - o.center.y, dz = z - o.center.z;
+  const double r = o.radius + margin;
+  return dx * dx + dy * dy + dz * dz <= r * r;
+}
+
 }  // namespace
 
 Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
@@ -122,7 +171,8 @@ Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
   json j = json::parse(json_text.begin(), json_text.end(), nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) return r.fail("(document)", "not valid JSON");
   if (!j.is_object()) return r.fail("(document)", "expected a JSON object");
-  if (auto s = r.check_keys(j, "", {"name", "description", "notes", "domain", "blocks", "params"});
+  if (auto s = r.check_keys(
+          j, "", {"name", "description", "notes", "domain", "blocks", "obstacles", "params"});
       !s) {
     return s.error();
   }
@@ -149,6 +199,15 @@ Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
     auto b = r.block(j["blocks"][i], "blocks[" + std::to_string(i) + "]");
     if (!b) return b.error();
     scene.blocks.push_back(b.value());
+  }
+
+  if (j.contains("obstacles")) {
+    if (!j["obstacles"].is_array()) return r.fail("obstacles", "expected an array of obstacles");
+    for (size_t i = 0; i < j["obstacles"].size(); ++i) {
+      auto o = r.obstacle(j["obstacles"][i], "obstacles[" + std::to_string(i) + "]", scene.domain);
+      if (!o) return o.error();
+      scene.obstacles.push_back(o.value());
+    }
   }
 
   if (j.contains("params")) {
@@ -213,6 +272,10 @@ Result<ParticleState> seed_particles(const Scene& scene, const Params& params) {
           const double y = d.min.y + (jy + 0.5) * s;
           const double z = d.min.z + (k + 0.5) * s;
           if (!inner.contains(x, y, z) || !inside_block(b, x, y, z)) continue;
+          bool blocked = false;
+          for (const Obstacle& o : scene.obstacles)
+            blocked = blocked || inside_obstacle(o, 0.5 * s, x, y, z);
+          if (blocked) continue;
           bool earlier = false;
           for (size_t pj = 0; pj < bi && !earlier; ++pj)
             earlier = inside_block(scene.blocks[pj], x, y, z);

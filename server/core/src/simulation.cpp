@@ -65,7 +65,16 @@ Result<Simulation::ParamChange> Simulation::set_params(std::span<const ParamUpda
   return change;
 }
 
+int Simulation::team_size() const {
+  // A thread per kParticlesPerThread particles at most: below that, waking a team costs more
+  // than it saves. Results do not depend on the thread count, so this changes only the speed.
+  constexpr size_t kParticlesPerThread = 4096;
+  const size_t useful = std::max<size_t>(1, state_.size() / kParticlesPerThread);
+  return static_cast<int>(std::min<size_t>(useful, static_cast<size_t>(threads_)));
+}
+
 void Simulation::sort_by_cell() {
+  const int team = team_size();
   // The grid covers the particles' bounding box (within the domain), so a few particles in a
   // huge domain do not allocate a huge grid; its cell count is bounded by the particle count.
   const size_t n = state_.size();
@@ -80,9 +89,9 @@ void Simulation::sort_by_cell() {
     const float* x = state_.x.data();
     const float* y = state_.y.data();
     const float* z = state_.z.data();
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min           \
-                                                                          : lx, ly, lz) \
-    reduction(max                                                                       \
+#pragma omp parallel for num_threads(team) schedule(static) reduction(min           \
+                                                                      : lx, ly, lz) \
+    reduction(max                                                                   \
               : hx, hy, hz)
     for (long i = 0; i < count; ++i) {
       // NaN fails every comparison and so widens nothing.
@@ -103,7 +112,7 @@ void Simulation::sort_by_cell() {
                std::min<double>(hi[2], d.max.z)}};
   }
   grid_.configure(bounds, params_.smoothing_length(), 2 * n + 1024);
-  grid_.build(state_.x.data(), state_.y.data(), state_.z.data(), n);
+  grid_.build(state_.x.data(), state_.y.data(), state_.z.data(), n, team);
 
   // Permute the persistent arrays into slot order (density, pressure and acceleration are
   // recomputed every step and need no permuting).
@@ -114,7 +123,7 @@ void Simulation::sort_by_cell() {
        {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz}) {
     const float* src = a->data();
     float* dst = scratch_f_.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(static)
     for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
     a->swap(scratch_f_);
   }
@@ -122,7 +131,7 @@ void Simulation::sort_by_cell() {
   {
     const uint32_t* src = state_.id.data();
     uint32_t* dst = scratch_u_.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(static)
     for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
     state_.id.swap(scratch_u_);
   }
@@ -131,8 +140,17 @@ void Simulation::sort_by_cell() {
 const StepStats& Simulation::step() {
   const auto t0 = std::chrono::steady_clock::now();
   sort_by_cell();
-  const SolverContext ctx{params_, scene_.domain, grid_, threads_};
+  const int team = team_size();
+  // Boundary particles are sampled once per spacing / smoothing length (a no-op otherwise).
+  const BoundaryModel* boundary = nullptr;
+  if (solver_->uses_boundary()) {
+    boundary_.update(scene_.domain, scene_.obstacles, params_.particle_spacing,
+                     params_.smoothing_length(), threads_);
+    boundary = &boundary_;
+  }
+  const SolverContext ctx{params_, scene_.domain, grid_, team, boundary};
   const SolverStepInfo info = solver_->step(ctx, state_);
+  solver_info_ = info;
   time_ += info.dt;
   ++steps_;
 
@@ -146,7 +164,7 @@ const StepStats& Simulation::step() {
   const size_t blocks = (n + kStatsBlock - 1) / kStatsBlock;
   block_stats_.resize(blocks);
   const long block_count = static_cast<long>(blocks);
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(static)
   for (long b = 0; b < block_count; ++b) {
     block_stats_[b] = summarize_block(static_cast<size_t>(b) * kStatsBlock,
                                       std::min(n, static_cast<size_t>(b + 1) * kStatsBlock));
@@ -228,6 +246,7 @@ double Simulation::memory_bytes_per_particle() const {
   }
   bytes += (state_.id.capacity() + scratch_u_.capacity()) * sizeof(uint32_t);
   bytes += grid_.memory_bytes() + solver_->memory_bytes();
+  if (solver_->uses_boundary()) bytes += boundary_.memory_bytes();
   return state_.size() ? static_cast<double>(bytes) / state_.size() : 0.0;
 }
 

@@ -1,0 +1,70 @@
+// Divergence-free SPH of Bender & Koschier 2015, "Divergence-Free Smoothed Particle
+// Hydrodynamics" (SCA 2015), and 2017, "Divergence-Free SPH for Incompressible and Viscous
+// Fluids" (IEEE TVCG 23(3)): per step, the factor alpha_i (2017 eq. 11), a divergence-free
+// solve of the current velocities (2015 alg. 2 / 2017 sec. 4.2), non-pressure forces, a CFL
+// time step (2017 eq. 30), and a constant-density solve of the predicted velocities (2015
+// alg. 3 / 2017 sec. 4.1). Both solves are Jacobi iterations with warm start from the last
+// step's pressures, stop when the average error reaches density_error_target (resp.
+// divergence_error_target, as error * dt) and run at most max_iterations.
+//
+// Written with volumes V = m / rho0 and the pressure-like k_i = rho0 p_i / rho_i^2 [m^2/s^2],
+// so the pressure acceleration is a_i = -sum_j V_j (k_i + k_j) grad W_ij - sum_b V_b k_i
+// grad W_ib (Akinci et al. 2012 eq. 10 for the boundary); p_i = k_i rho_i^2 / rho0 is stored in
+// state.pressure. Pressures are kept >= 0 (the free surface). Kernel: cubic spline
+// (Monaghan 1992). Viscosity (Morris et al. 1997 Laplacian, XSPH) and surface tension (Akinci
+// et al. 2013) as in the WCSPH solver.
+//
+// STATUS: EXPERIMENTAL, NOT VALIDATED, NOT OFFERED IN THE `solver` CHOICES. In a settled tank
+// the unrelaxed Jacobi iteration diverged, and the relaxed one (omega = 0.5) keeps the average
+// density error at the target but does not reach hydrostatic pressure (pressure spikes at the
+// bottom edges, residual motion ~0.2 m/s). Kept compiling so the work is not lost; see the
+// issue #5 report.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "sph/neighborhood.h"
+#include "sph/solver.h"
+#include "sph/surface_tension_akinci2013.h"
+
+namespace sph {
+
+namespace detail {
+struct PassScratch;
+}
+
+class SolverDfsphBender2015 final : public Solver {
+ public:
+  SolverDfsphBender2015();
+  ~SolverDfsphBender2015() override;
+  std::string_view name() const override { return "dfsph_bender2015"; }
+  SolverStepInfo step(const SolverContext& ctx, ParticleState& state) override;
+  void resize(size_t particles) override;
+  size_t memory_bytes() const override;
+  bool uses_boundary() const override { return true; }
+
+ private:
+  // Jacobi pressure solve on the current velocities. density: predicted density error
+  // (rho*/rho0 - 1) as the residual; otherwise the velocity divergence. Returns iterations.
+  int solve(const SolverContext& ctx, ParticleState& s, bool density, float dt, int min_iter,
+            double target, double& residual);
+
+  std::vector<float> alpha_;            // 2017 eq. (11), [m^2]
+  std::vector<float> rho_hat_;          // rho / rho0
+  std::vector<float> k_;                // density-solve pressure k = rho0 p / rho^2 [m^2/s^2]
+  std::vector<float> kv_;               // divergence-solve pressure [m^2/s^2]
+  std::vector<float> dk_;               // this iteration's increment
+  std::vector<float> err_;              // per-slot residual (for fixed-block sums)
+  std::vector<float> nbr_;              // neighbours within h, self excluded
+  std::vector<float> vol_;              // m / rho
+  std::vector<float> gbx_, gby_, gbz_;  // sum_b V_b grad W_ib
+  std::vector<float> dvx_, dvy_, dvz_;  // XSPH increments
+  std::vector<float> k_by_id_;          // warm start: k of the last step, by seeding id
+  std::vector<float> kvdt_by_id_;       // warm start: kv * dt of the last step, by seeding id
+  double dt_prev_ = 0;                  // dt of the last step [s]
+  std::unique_ptr<detail::PassScratch> scratch_;
+  SurfaceTensionAkinci2013 surface_tension_;
+};
+
+}  // namespace sph

@@ -1,0 +1,343 @@
+#include "sph/solver_dfsph_bender2015.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fluid_pass.h"
+#include "sph/kernel_cubic_monaghan1992.h"
+#include "sph/solver_muller2003.h"
+#include "sph/solver_wcsph_becker2007.h"
+
+namespace sph {
+
+namespace {
+// Bender & Koschier 2017 sec. 4: at least two density iterations; particles with fewer
+// neighbours than this (free surface, deficient kernel support) take no divergence solve.
+constexpr int kMinDensityIterations = 2;
+constexpr float kMinNeighborsForDivergence = 20.0f;
+}  // namespace
+
+SolverDfsphBender2015::SolverDfsphBender2015() : scratch_(new detail::PassScratch) {}
+SolverDfsphBender2015::~SolverDfsphBender2015() = default;
+
+#define SPH_DFSPH_ARRAYS \
+  &alpha_, &rho_hat_, &k_, &kv_, &dk_, &err_, &nbr_, &vol_, &gbx_, &gby_, &gbz_, &dvx_, &dvy_, &dvz_
+
+void SolverDfsphBender2015::resize(size_t n) {
+  for (auto* a : {SPH_DFSPH_ARRAYS}) a->resize(n);
+  // A new particle set (or new parameters): no pressures to start from.
+  k_by_id_.assign(n, 0.0f);
+  kvdt_by_id_.assign(n, 0.0f);
+  dt_prev_ = 0;
+}
+
+size_t SolverDfsphBender2015::memory_bytes() const {
+  size_t b = scratch_->memory_bytes() + surface_tension_.memory_bytes();
+  for (auto* a : {SPH_DFSPH_ARRAYS, &k_by_id_, &kvdt_by_id_}) b += a->capacity() * sizeof(float);
+  return b;
+}
+#undef SPH_DFSPH_ARRAYS
+
+int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, bool density, float dt,
+                                 int min_iter, double target, double& residual) {
+  detail::PassScratch& ps = *scratch_;
+  const size_t n = s.size();
+  const long count = static_cast<long>(n);
+  const CubicKernel k(ctx.params.smoothing_length());
+  const float h2 = k.h2;
+  const float vol0 = static_cast<float>(ctx.params.particle_spacing * ctx.params.particle_spacing *
+                                        ctx.params.particle_spacing);  // V = m / rho0
+  std::vector<float>& kk = density ? k_ : kv_;
+  // Residual -> pressure increment: 2017 eq. (12) k_i = (rho*_i/rho0 - 1) alpha_i / dt^2 for
+  // density, eq. (15) k^v_i = (D rho_i/Dt / rho0) alpha_i / dt for the divergence.
+  const float gain = density ? 1.0f / (dt * dt) : 1.0f / dt;
+  const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
+  // Relaxed Jacobi (as IISPH, Ihmsen et al. 2014): with omega = 1 the iteration diverged in
+  // our tank tests; 0.5 is stable but see the header: this solver is not validated yet.
+  constexpr float omega = 0.5f;
+
+  // Velocity update by the pressure increments dk: 2017 eq. (13)/(16),
+  // v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib).
+  const auto apply = [&]() {
+    detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
+                           [&](long i, const Neighborhood& nb) {
+                             const float* x = nb.field(0);
+                             const float* y = nb.field(1);
+                             const float* z = nb.field(2);
+                             const float* dk = nb.field(3);
+                             const size_t m = nb.padded();
+                             const float xi = s.x[i], yi = s.y[i], zi = s.z[i], dki = dk_[i];
+                             float ax = 0, ay = 0, az = 0;
+#pragma omp simd reduction(+ : ax, ay, az)
+                             for (size_t j = 0; j < m; ++j) {
+                               const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+                               const float r2 = dx * dx + dy * dy + dz * dz;
+                               const bool near = r2 < h2;
+                               const float f = vol0 * (dki + dk[j]) * k.grad_factor(std::sqrt(r2));
+                               ax += near ? f * dx : 0.0f;
+                               ay += near ? f * dy : 0.0f;
+                               az += near ? f * dz : 0.0f;
+                             }
+                             s.vx[i] -= dt * (ax + dki * gbx_[i]);
+                             s.vy[i] -= dt * (ay + dki * gby_[i]);
+                             s.vz[i] -= dt * (az + dki * gbz_[i]);
+                           });
+  };
+
+  // Warm start (2017 sec. 4.3): apply the pressures carried over from the last step.
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < count; ++i) dk_[i] = kk[i];
+  apply();
+
+  int iterations = 0;
+  for (int it = 0;; ++it) {
+    // Residual: 2017 eq. (9) predicted density rho*_i/rho0 = rho_i/rho0 + dt sum_j V_j
+    // (v_i - v_j) . grad W_ij + dt v_i . sum_b V_b grad W_ib; eq. (14) its rate for the
+    // divergence. Only compression is corrected; k stays >= 0.
+    detail::for_each_fluid(
+        ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data()},
+        [&](long i, const Neighborhood& nb) {
+          const float* x = nb.field(0);
+          const float* y = nb.field(1);
+          const float* z = nb.field(2);
+          const float* vx = nb.field(3);
+          const float* vy = nb.field(4);
+          const float* vz = nb.field(5);
+          const size_t m = nb.padded();
+          const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+          const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
+          float div = 0;
+#pragma omp simd reduction(+ : div)
+          for (size_t j = 0; j < m; ++j) {
+            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            const float g = k.grad_factor(std::sqrt(r2));
+            const float c = g * ((vxi - vx[j]) * dx + (vyi - vy[j]) * dy + (vzi - vz[j]) * dz);
+            div += r2 < h2 ? c : 0.0f;
+          }
+          div = vol0 * div + vxi * gbx_[i] + vyi * gby_[i] + vzi * gbz_[i];
+          float e;
+          if (density) {
+            e = rho_hat_[i] + dt * div - 1.0f;
+          } else {
+            e = nbr_[i] < kMinNeighborsForDivergence ? 0.0f : div;
+          }
+          const float knew = std::max(kk[i] + omega * e * alpha_[i] * gain, 0.0f);
+          dk_[i] = knew - kk[i];
+          err_[i] = density ? std::max(e, 0.0f) : std::max(e, 0.0f) * dt;
+        });
+    residual = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
+    if ((residual <= target && it >= min_iter) ||
+        it >= static_cast<int>(ctx.params.max_iterations)) {
+      break;
+    }
+    apply();
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+    for (long i = 0; i < count; ++i) kk[i] += dk_[i];
+    ++iterations;
+  }
+  return iterations;
+}
+
+SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleState& s) {
+  const size_t n = s.size();
+  if (alpha_.size() != n || k_by_id_.size() != n) resize(n);
+  detail::PassScratch& ps = *scratch_;
+  ps.prepare(ctx.threads);
+  const Params& p = ctx.params;
+  const CubicKernel k(p.smoothing_length());
+  const float h2 = k.h2;
+  const float rho0 = static_cast<float>(p.rest_density);
+  const float mass = static_cast<float>(p.particle_mass());
+  const float vol0 =
+      static_cast<float>(p.particle_spacing * p.particle_spacing * p.particle_spacing);
+  const long count = static_cast<long>(n);
+
+  // Densities (Akinci 2012 eq. 6 with psi_b = rho0 V_b) and the DFSPH factor, 2017 eq. (11):
+  // alpha_i = 1 / (|sum_j V_j grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V_j grad W_ij|^2).
+  detail::for_each_fluid_and_boundary(
+      ctx, s, ps, {s.x.data(), s.y.data(), s.z.data()},
+      [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
+        const float* x = nb.field(0);
+        const float* y = nb.field(1);
+        const float* z = nb.field(2);
+        const size_t m = nb.padded();
+        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+        float sum = 0, gx = 0, gy = 0, gz = 0, g2 = 0;
+        int cnt = 0;
+#pragma omp simd reduction(+ : sum, gx, gy, gz, g2, cnt)
+        for (size_t j = 0; j < m; ++j) {
+          const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+          const float r2 = dx * dx + dy * dy + dz * dz;
+          const float r = std::sqrt(r2);
+          const bool near = r2 < h2;
+          const float g = k.grad_factor(r);
+          sum += k.w(r);
+          gx += near ? g * dx : 0.0f;
+          gy += near ? g * dy : 0.0f;
+          gz += near ? g * dz : 0.0f;
+          g2 += near ? g * g * r2 : 0.0f;
+          cnt += near ? 1 : 0;
+        }
+        float bsum = 0, bgx = 0, bgy = 0, bgz = 0;
+        if (bn > 0) {
+          const float* bx = bb.field(0);
+          const float* by = bb.field(1);
+          const float* bz = bb.field(2);
+          const float* bv = bb.field(3);
+          const size_t bm = bb.padded();
+#pragma omp simd reduction(+ : bsum, bgx, bgy, bgz)
+          for (size_t j = 0; j < bm; ++j) {
+            const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            const float r = std::sqrt(r2);
+            const bool near = r2 < h2;
+            bsum += bv[j] * k.w(r);
+            const float g = bv[j] * k.grad_factor(r);
+            bgx += near ? g * dx : 0.0f;
+            bgy += near ? g * dy : 0.0f;
+            bgz += near ? g * dz : 0.0f;
+          }
+        }
+        const float rho_hat = vol0 * sum + bsum;
+        rho_hat_[i] = rho_hat;
+        s.density[i] = rho0 * rho_hat;
+        vol_[i] = mass / s.density[i];
+        gbx_[i] = bgx;
+        gby_[i] = bgy;
+        gbz_[i] = bgz;
+        const float tx = vol0 * gx + bgx, ty = vol0 * gy + bgy, tz = vol0 * gz + bgz;
+        const float denom = tx * tx + ty * ty + tz * tz + vol0 * vol0 * g2;
+        alpha_[i] = denom > 1e-6f * k.inv_h * k.inv_h ? 1.0f / denom : 0.0f;
+        err_[i] = std::max(rho_hat - 1.0f, 0.0f);
+        nbr_[i] = static_cast<float>(cnt - 1);
+      });
+  SolverStepInfo info;
+  const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
+  info.avg_neighbors = detail::fixed_block_sum(nbr_.data(), n, ctx.threads, ps.partial) * inv_n;
+  info.avg_compression = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
+
+  // Warm-start pressures of the last step, by seeding id (the slots were re-sorted since).
+  // The divergence pressure scales as 1/dt, so it is carried as kv * dt; dt_prev_ is the
+  // step it came from, and the new dt is not known yet: use the last one.
+  const float dt_guess = static_cast<float>(dt_prev_ > 0 ? dt_prev_ : p.time_step);
+#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < count; ++i) {
+    const uint32_t id = s.id[i];
+    k_[i] = id < n ? k_by_id_[id] : 0.0f;
+    kv_[i] = id < n && nbr_[i] >= kMinNeighborsForDivergence ? kvdt_by_id_[id] / dt_guess : 0.0f;
+  }
+
+  // Divergence-free solve of the current velocities (2015 alg. 2), with the last dt.
+  double div_residual = 0;
+  info.divergence_iterations =
+      solve(ctx, s, false, dt_guess, 0, p.divergence_error_target, div_residual);
+
+  // Non-pressure accelerations: gravity, Morris et al. 1997 viscosity, XSPH (as in WCSPH).
+  const float hm = 0.5f * k.h;
+  const float visc_c = static_cast<float>(10.0 * p.viscosity / p.rest_density);
+  const float eps_visc = 0.01f * hm * hm;
+  const float xsph = static_cast<float>(p.xsph);
+  const float gx = static_cast<float>(p.gravity.x);
+  const float gy = static_cast<float>(p.gravity.y);
+  const float gz = static_cast<float>(p.gravity.z);
+  const bool viscous = visc_c > 0.0f || xsph > 0.0f;
+  if (viscous) {
+    detail::for_each_fluid(
+        ctx, n, ps,
+        {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), vol_.data()},
+        [&](long i, const Neighborhood& nb) {
+          const float* x = nb.field(0);
+          const float* y = nb.field(1);
+          const float* z = nb.field(2);
+          const float* vx = nb.field(3);
+          const float* vy = nb.field(4);
+          const float* vz = nb.field(5);
+          const float* vol = nb.field(6);
+          const size_t m = nb.padded();
+          const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+          const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
+          float ax = 0, ay = 0, az = 0, dvx = 0, dvy = 0, dvz = 0;
+#pragma omp simd reduction(+ : ax, ay, az, dvx, dvy, dvz)
+          for (size_t j = 0; j < m; ++j) {
+            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            const bool near = r2 < h2 && r2 > 0.0f;
+            const float rr = near ? r2 : 0.25f * h2;
+            const float r = std::sqrt(rr);
+            const float uvx = vxi - vx[j], uvy = vyi - vy[j], uvz = vzi - vz[j];
+            const float vdotx = uvx * dx + uvy * dy + uvz * dz;
+            const float f = visc_c * vol[j] * vdotx / (rr + eps_visc) * k.grad_factor(r);
+            const float xs = xsph * vol[j] * k.w(r);
+            ax += near ? f * dx : 0.0f;
+            ay += near ? f * dy : 0.0f;
+            az += near ? f * dz : 0.0f;
+            dvx -= near ? xs * uvx : 0.0f;
+            dvy -= near ? xs * uvy : 0.0f;
+            dvz -= near ? xs * uvz : 0.0f;
+          }
+          s.ax[i] = ax + gx;
+          s.ay[i] = ay + gy;
+          s.az[i] = az + gz;
+          dvx_[i] = dvx;
+          dvy_[i] = dvy;
+          dvz_[i] = dvz;
+        });
+  } else {
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+    for (long i = 0; i < count; ++i) {
+      s.ax[i] = gx, s.ay[i] = gy, s.az[i] = gz;
+      dvx_[i] = dvy_[i] = dvz_[i] = 0.0f;
+    }
+  }
+  surface_tension_.add_acceleration(ctx, k, s, vol_.data(), ps);
+
+  // 2017 eq. (30): CFL dt <= lambda h / v_max with the speed the step could reach, plus the
+  // force and viscosity limits; no sound speed (incompressible).
+  const double v_max = detail::max_norm(s.vx.data(), s.vy.data(), s.vz.data(), n, ctx.threads);
+  const double a_max = detail::max_norm(s.ax.data(), s.ay.data(), s.az.data(), n, ctx.threads);
+  const float dt =
+      static_cast<float>(adaptive_time_step(p, 0.0, v_max + a_max * p.time_step, a_max));
+
+  // Predicted velocities v* = v + dt a_nonpressure (+ XSPH).
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < count; ++i) {
+    s.vx[i] += s.ax[i] * dt + dvx_[i];
+    s.vy[i] += s.ay[i] * dt + dvy_[i];
+    s.vz[i] += s.az[i] * dt + dvz_[i];
+  }
+
+  // Constant-density solve (2015 alg. 3), then positions with the corrected velocities.
+  double residual = 0;
+  info.density_iterations =
+      solve(ctx, s, true, dt, kMinDensityIterations, p.density_error_target, residual);
+  info.density_residual = residual;
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < count; ++i) {
+    s.x[i] += s.vx[i] * dt;
+    s.y[i] += s.vy[i] * dt;
+    s.z[i] += s.vz[i] * dt;
+    // p_i = k_i rho_i^2 / rho0 (k = rho0 p / rho^2).
+    s.pressure[i] = k_[i] * s.density[i] * s.density[i] / rho0;
+  }
+  if (ctx.boundary != nullptr) {
+    ctx.boundary->enforce(p.wall_restitution, s, ctx.threads);
+  } else {
+    apply_box_walls(ctx.domain, p.wall_restitution, s, ctx.threads);
+  }
+
+  // Keep this step's pressures for the next warm start.
+#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < count; ++i) {
+    const uint32_t id = s.id[i];
+    if (id < n) {
+      k_by_id_[id] = k_[i];
+      kvdt_by_id_[id] = kv_[i] * dt_guess;
+    }
+  }
+  dt_prev_ = dt;
+  info.dt = static_cast<double>(dt);
+  return info;
+}
+
+}  // namespace sph

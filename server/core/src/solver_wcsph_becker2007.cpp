@@ -1,0 +1,205 @@
+#include "sph/solver_wcsph_becker2007.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fluid_pass.h"
+#include "sph/kernel_cubic_monaghan1992.h"
+#include "sph/solver_muller2003.h"
+
+namespace sph {
+
+SolverWcsphBecker2007::SolverWcsphBecker2007() : scratch_(new detail::PassScratch) {}
+SolverWcsphBecker2007::~SolverWcsphBecker2007() = default;
+
+void SolverWcsphBecker2007::resize(size_t n) {
+  for (auto* a : {&pr2_, &vol_, &err_, &nbr_, &gbx_, &gby_, &gbz_, &dvx_, &dvy_, &dvz_}) {
+    a->resize(n);
+  }
+}
+
+size_t SolverWcsphBecker2007::memory_bytes() const {
+  size_t b = scratch_->memory_bytes() + surface_tension_.memory_bytes();
+  for (auto* a : {&pr2_, &vol_, &err_, &nbr_, &gbx_, &gby_, &gbz_, &dvx_, &dvy_, &dvz_}) {
+    b += a->capacity() * sizeof(float);
+  }
+  return b;
+}
+
+double adaptive_time_step(const Params& p, double c, double v_max, double a_max) {
+  const double h = 0.5 * p.smoothing_length();
+  double dt = p.time_step;
+  // Becker & Teschner 2007 sec. 3.3 (after Monaghan 1992): CFL dt <= lambda h / (c + v_max).
+  const double speed = c + v_max;
+  if (speed > 0) dt = std::min(dt, p.cfl_number * h / speed);
+  // Force limit dt <= 0.25 sqrt(h / a_max).
+  if (a_max > 0) dt = std::min(dt, 0.25 * std::sqrt(h / a_max));
+  // Viscous diffusion limit dt <= 0.125 h^2 / nu (Morris et al. 1997, eq. 13).
+  const double nu = p.viscosity / p.rest_density;
+  if (nu > 0) dt = std::min(dt, 0.125 * h * h / nu);
+  return dt;
+}
+
+SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleState& s) {
+  const size_t n = s.size();
+  if (pr2_.size() != n) resize(n);
+  detail::PassScratch& ps = *scratch_;
+  ps.prepare(ctx.threads);
+  const Params& p = ctx.params;
+  const CubicKernel k(p.smoothing_length());
+  const float h2 = k.h2;
+  const float mass = static_cast<float>(p.particle_mass());
+  const float rho0 = static_cast<float>(p.rest_density);
+  const float inv_rho0 = 1.0f / rho0;
+  const double c = p.sound_speed();
+  // eq. (7): B = rho0 c^2 / gamma with gamma = 7.
+  const float tait_b = static_cast<float>(p.rest_density * c * c / 7.0);
+  const float negative_scale = static_cast<float>(p.negative_pressure_scale);
+
+  // Density: fluid sum plus the Akinci 2012 eq. (6) boundary term sum_b psi_b W_ib
+  // (psi_b = rho0 V_b); the boundary's gradient sum is kept for the pressure force.
+  detail::for_each_fluid_and_boundary(
+      ctx, s, ps, {s.x.data(), s.y.data(), s.z.data()},
+      [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
+        const float* x = nb.field(0);
+        const float* y = nb.field(1);
+        const float* z = nb.field(2);
+        const size_t m = nb.padded();
+        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+        float sum = 0.0f;
+        int cnt = 0;
+#pragma omp simd reduction(+ : sum, cnt)
+        for (size_t j = 0; j < m; ++j) {
+          const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+          const float r2 = dx * dx + dy * dy + dz * dz;
+          sum += k.w(std::sqrt(r2));
+          cnt += r2 < h2 ? 1 : 0;
+        }
+        float bsum = 0.0f, gx = 0.0f, gy = 0.0f, gz = 0.0f;
+        if (bn > 0) {
+          const float* bx = bb.field(0);
+          const float* by = bb.field(1);
+          const float* bz = bb.field(2);
+          const float* bv = bb.field(3);
+          const size_t bm = bb.padded();
+#pragma omp simd reduction(+ : bsum, gx, gy, gz)
+          for (size_t j = 0; j < bm; ++j) {
+            const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            const float r = std::sqrt(r2);
+            const bool near = r2 < h2;
+            bsum += bv[j] * k.w(r);
+            const float g = bv[j] * k.grad_factor(r);
+            gx += near ? g * dx : 0.0f;
+            gy += near ? g * dy : 0.0f;
+            gz += near ? g * dz : 0.0f;
+          }
+        }
+        const float rho = mass * sum + rho0 * bsum;
+        s.density[i] = rho;
+        gbx_[i] = gx;
+        gby_[i] = gy;
+        gbz_[i] = gz;
+        // eq. (7), negative pressure scaled (0 = clamped).
+        const float ratio = rho * inv_rho0;
+        const float r3 = ratio * ratio * ratio;
+        float pr = tait_b * (r3 * r3 * ratio - 1.0f);
+        pr = pr < 0.0f ? negative_scale * pr : pr;
+        s.pressure[i] = pr;
+        pr2_[i] = pr / (rho * rho);
+        vol_[i] = mass / rho;
+        err_[i] = std::max(ratio - 1.0f, 0.0f);
+        nbr_[i] = static_cast<float>(cnt - 1);
+      });
+
+  // Forces: eq. (6) pressure, Akinci 2012 eq. (10) boundary pressure -psi_b p_i/rho_i^2 grad W,
+  // Morris et al. 1997 eq. (8) viscosity a_i = 2 (d+2) nu sum_j (m_j/rho_j)
+  // (v_ij . x_ij) / (r^2 + 0.01 h^2) grad W_ij, gravity; XSPH (Monaghan 1989)
+  // dv_i = eps sum_j (m_j/rho_j) (v_j - v_i) W_ij, applied with the velocity update.
+  const float hm = 0.5f * k.h;
+  const float visc_c = static_cast<float>(10.0 * p.viscosity / p.rest_density);
+  const float eps_visc = 0.01f * hm * hm;
+  const float xsph = static_cast<float>(p.xsph);
+  const float gx = static_cast<float>(p.gravity.x);
+  const float gy = static_cast<float>(p.gravity.y);
+  const float gz = static_cast<float>(p.gravity.z);
+  detail::for_each_fluid(
+      ctx, n, ps,
+      {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), pr2_.data(),
+       vol_.data()},
+      [&](long i, const Neighborhood& nb) {
+        const float* x = nb.field(0);
+        const float* y = nb.field(1);
+        const float* z = nb.field(2);
+        const float* vx = nb.field(3);
+        const float* vy = nb.field(4);
+        const float* vz = nb.field(5);
+        const float* pr2 = nb.field(6);
+        const float* vol = nb.field(7);
+        const size_t m = nb.padded();
+        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+        const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
+        const float pr2i = pr2_[i];
+        float ax = 0, ay = 0, az = 0, dvx = 0, dvy = 0, dvz = 0;
+#pragma omp simd reduction(+ : ax, ay, az, dvx, dvy, dvz)
+        for (size_t j = 0; j < m; ++j) {
+          const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+          const float r2 = dx * dx + dy * dy + dz * dz;
+          const bool near = r2 < h2 && r2 > 0.0f;
+          const float rr = near ? r2 : 0.25f * h2;
+          const float r = std::sqrt(rr);
+          const float g = k.grad_factor(r);
+          const float wv = k.w(r);
+          const float uvx = vxi - vx[j], uvy = vyi - vy[j], uvz = vzi - vz[j];
+          const float vdotx = uvx * dx + uvy * dy + uvz * dz;
+          const float f = (-mass * (pr2i + pr2[j]) + visc_c * vol[j] * vdotx / (rr + eps_visc)) * g;
+          const float xs = xsph * vol[j] * wv;
+          ax += near ? f * dx : 0.0f;
+          ay += near ? f * dy : 0.0f;
+          az += near ? f * dz : 0.0f;
+          dvx -= near ? xs * uvx : 0.0f;
+          dvy -= near ? xs * uvy : 0.0f;
+          dvz -= near ? xs * uvz : 0.0f;
+        }
+        const float bp = -rho0 * pr2i;
+        s.ax[i] = ax + bp * gbx_[i] + gx;
+        s.ay[i] = ay + bp * gby_[i] + gy;
+        s.az[i] = az + bp * gbz_[i] + gz;
+        dvx_[i] = dvx;
+        dvy_[i] = dvy;
+        dvz_[i] = dvz;
+      });
+  surface_tension_.add_acceleration(ctx, k, s, vol_.data(), ps);
+
+  // Adaptive time step from the current speeds and accelerations.
+  const double v_max = detail::max_norm(s.vx.data(), s.vy.data(), s.vz.data(), n, ctx.threads);
+  const double a_max = detail::max_norm(s.ax.data(), s.ay.data(), s.az.data(), n, ctx.threads);
+  const double dt_d = adaptive_time_step(p, c, v_max, a_max);
+  const float dt = static_cast<float>(dt_d);
+
+  // Symplectic Euler, XSPH smoothing added to the new velocity.
+  const long count = static_cast<long>(n);
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < count; ++i) {
+    s.vx[i] += s.ax[i] * dt + dvx_[i];
+    s.vy[i] += s.ay[i] * dt + dvy_[i];
+    s.vz[i] += s.az[i] * dt + dvz_[i];
+    s.x[i] += s.vx[i] * dt;
+    s.y[i] += s.vy[i] * dt;
+    s.z[i] += s.vz[i] * dt;
+  }
+  if (ctx.boundary != nullptr) {
+    ctx.boundary->enforce(p.wall_restitution, s, ctx.threads);
+  } else {
+    apply_box_walls(ctx.domain, p.wall_restitution, s, ctx.threads);
+  }
+
+  SolverStepInfo info;
+  info.dt = static_cast<double>(dt);
+  const double nn = static_cast<double>(std::max<size_t>(n, 1));
+  info.avg_neighbors = detail::fixed_block_sum(nbr_.data(), n, ctx.threads, ps.partial) / nn;
+  info.avg_compression = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) / nn;
+  return info;
+}
+
+}  // namespace sph

@@ -1,0 +1,181 @@
+// Dam-break validation: a column of width a and height 2a collapses against the left wall of a
+// tank, in a thin 3D slab (4 spacings deep, walls on both slab faces). Prints one `T Z H` row
+// per output time in the usual dimensionless form (Martin & Moyce 1952; Koshizuka & Oka 1996):
+//   T = t sqrt(2g/a),  Z = x_front / a,  H = h_column / (2a).
+// The solvers come from sph_core; DFSPH is not among its solver choices yet, so it is not
+// offered here.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sph/params.h"
+#include "sph/scene.h"
+#include "sph/simulation.h"
+
+namespace {
+
+constexpr double kGravity = 9.81;    // [m/s^2]
+constexpr double kTankLength = 9;    // [a] the Ritter front reaches Z = 8 at T = 3.5
+constexpr double kTankHeight = 2.5;  // [a]
+
+struct Options {
+  double a = 0.1;
+  int resolution = 32;
+  std::string solver = "wcsph_becker2007";
+  int threads = 0;
+  double t_max = 3.5;
+  double out_dt = 0.1;
+  int layers = 4;       // depth of the slab in spacings
+  double alpha = 0.05;  // artificial-viscosity coefficient behind the default viscosity
+};
+
+// Parameters chosen from the column: v_max = sqrt(2 g 2a) (free fall from the top of the
+// column), c = 10 v_max so density errors stay near 1% (Becker & Teschner 2007, sec. 3),
+// Müller stiffness k = c^2 and time step dt = 0.4 h / c. Viscosity mu = rho0 alpha h c / 10,
+// the 3D equivalent of Monaghan's artificial viscosity alpha.
+struct Derived {
+  double spacing, h, v_max, c, stiffness, dt, viscosity;
+};
+
+Derived derive(const Options& o) {
+  Derived d{};
+  d.spacing = o.a / o.resolution;
+  d.h = 2.0 * d.spacing;
+  d.v_max = std::sqrt(2.0 * kGravity * 2.0 * o.a);
+  d.c = 10.0 * d.v_max;
+  d.stiffness = d.c * d.c;
+  d.dt = 0.4 * d.h / d.c;
+  d.viscosity = 1000.0 * o.alpha * d.h * d.c / 10.0;
+  return d;
+}
+
+std::string vec(double x, double y, double z) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", x, y, z);
+  return buf;
+}
+
+std::string scene_json(const Options& o, const Derived& d) {
+  const double depth = o.layers * d.spacing;
+  char params[512];
+  std::snprintf(params, sizeof params,
+                R"({"solver": "%s", "particle_spacing": %.9g, "smoothing_ratio": 2.0,
+                   "rest_density": 1000, "stiffness": %.9g, "viscosity": %.9g,
+                   "time_step": %.9g, "expected_max_speed": %.9g, "cfl_number": 0.4,
+                   "gravity": [0, %.9g, 0]})",
+                o.solver.c_str(), d.spacing, d.stiffness, d.viscosity, d.dt, d.v_max, -kGravity);
+  return R"({"name": "dam_break_validation", "domain": {"min": [0, 0, 0], "max": )" +
+         vec(kTankLength * o.a, kTankHeight * o.a, depth) +
+         R"(}, "blocks": [{"min": [0, 0, 0], "max": )" + vec(o.a, 2.0 * o.a, depth) +
+         R"(}], "params": )" + params + "}";
+}
+
+struct Measure {
+  double z, h;
+};
+
+// Front: the largest x of the fluid plus half a spacing (the particle's extent), so Z = 1 at
+// T = 0. Column: the largest y of the particles within 1.5 spacings of the left wall (the first
+// lattice column), plus half a spacing.
+Measure measure(const sph::ParticleState& p, const Options& o, const Derived& d) {
+  float front = 0, top = 0;
+  const float near_wall = static_cast<float>(1.5 * d.spacing);
+  for (size_t i = 0; i < p.size(); ++i) {
+    front = std::max(front, p.x[i]);
+    if (p.x[i] < near_wall) top = std::max(top, p.y[i]);
+  }
+  const double half = 0.5 * d.spacing;
+  return {(front + half) / o.a, (top + half) / (2.0 * o.a)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"Dam break of a column a x 2a in a thin slab; prints T Z H rows"};
+  app.add_option("--a", o.a, "Column width a [m]")->check(CLI::Range(0.01, 10.0));
+  app.add_option("--resolution", o.resolution, "Particles across a")->check(CLI::Range(4, 400));
+  app.add_option("--solver", o.solver, "Pressure solver (DFSPH is not available in sph_core)")
+      ->check(CLI::IsMember({"muller2003", "wcsph_becker2007"}));
+  app.add_option("--threads", o.threads, "OpenMP threads (0 = default)");
+  app.add_option("--t-max", o.t_max, "End time in T units")->check(CLI::Range(0.0, 100.0));
+  app.add_option("--out-dt", o.out_dt, "Output interval in T units")->check(CLI::Range(1e-4, 10.0));
+  app.add_option("--layers", o.layers, "Slab depth in spacings")->check(CLI::Range(1, 64));
+  app.add_option("--alpha", o.alpha, "Artificial-viscosity alpha behind mu = rho0 alpha h c / 10")
+      ->check(CLI::Range(0.0, 1.0));
+  CLI11_PARSE(app, argc, argv);
+
+  const Derived d = derive(o);
+  auto scene = sph::parse_scene(scene_json(o, d), "dam_break_validation");
+  if (!scene) {
+    std::fprintf(stderr, "scene: %s\n", scene.error().message.c_str());
+    return 1;
+  }
+  auto created = sph::Simulation::create(scene.value(), o.threads);
+  if (!created) {
+    std::fprintf(stderr, "simulation: %s\n", created.error().message.c_str());
+    return 1;
+  }
+  sph::Simulation& sim = *created.value();
+
+  // header: everything needed to reproduce the run
+  const double t_scale = std::sqrt(2.0 * kGravity / o.a);  // T = t * t_scale
+  const sph::Params& prm = sim.params();
+  std::printf(
+      "# dam break (Martin & Moyce 1952 setup): column a x 2a, tank %.3g a x %.3g a, slab %d "
+      "spacings deep\n",
+      kTankLength, kTankHeight, o.layers);
+  std::printf("# solver %s (DFSPH not available in sph_core), particles %zu, threads %d\n",
+              o.solver.c_str(), sim.particles().size(), sim.threads());
+  std::printf("# a %.6g m, resolution %d, spacing %.6g m, h %.6g m, g %.4g m/s^2\n", o.a,
+              o.resolution, prm.particle_spacing, prm.smoothing_length(), kGravity);
+  std::printf("# v_max = sqrt(2 g 2a) = %.6g m/s, c = 10 v_max = %.6g m/s\n", d.v_max, d.c);
+  if (o.solver == "muller2003")
+    std::printf("# muller2003: stiffness k = c^2 = %.6g m^2/s^2, time_step = 0.4 h / c = %.6g s\n",
+                prm.stiffness, prm.time_step);
+  else
+    std::printf(
+        "# wcsph_becker2007: expected_max_speed %.6g m/s (c = %.6g m/s), cfl_number %.3g, "
+        "time_step cap %.6g s\n",
+        prm.expected_max_speed, prm.sound_speed(), prm.cfl_number, prm.time_step);
+  std::printf(
+      "# viscosity mu = rho0 alpha h c / 10 = %.6g Pa s (alpha %.3g), wall_restitution %.3g\n",
+      prm.viscosity, o.alpha, prm.wall_restitution);
+  std::printf("# T = t sqrt(2g/a), Z = x_front / a, H = h_column / (2a)\n");
+  std::printf("# T Z H\n");
+
+  const auto start = std::chrono::steady_clock::now();
+  const double t_end = o.t_max / t_scale;
+  const double t_out = o.out_dt / t_scale;
+  double next_out = 0;
+  uint64_t steps = 0;
+  double err_sum = 0;
+  for (;;) {
+    // a row at the first step on or after each output time (T printed as reached)
+    if (sim.time() >= next_out - 1e-12) {
+      const Measure m = measure(sim.particles(), o, d);
+      std::printf("%.4f %.4f %.4f\n", sim.time() * t_scale, m.z, m.h);
+      std::fflush(stdout);
+      next_out += t_out;
+    }
+    if (sim.time() >= t_end - 1e-12) break;
+    const sph::StepStats& st = sim.step();
+    ++steps;
+    err_sum += st.avg_density_error;
+    if (st.blew_up()) {
+      std::fprintf(stderr, "blew up at t = %.6g s: %u non-finite, %u outside the domain\n",
+                   sim.time(), st.nonfinite_count, st.outside_count);
+      return 2;
+    }
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("# steps %llu, avg dt %.4g s, avg density error %.4g, wall %.1f s\n",
+              static_cast<unsigned long long>(steps), steps ? sim.time() / steps : 0.0,
+              steps ? err_sum / steps : 0.0, wall);
+  return 0;
+}
