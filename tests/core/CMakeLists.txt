@@ -21,7 +21,7 @@ gtest_discover_tests(sph_core_tests
 add_executable(sph_core_slow_tests dam_break_test.cpp)
 target_link_libraries(sph_core_slow_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_core_slow_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
-gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS "core;slow" TIMEOUT 600
+gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS slow TIMEOUT 600
   ENVIRONMENT OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
 
 add_test(NAME readme_params_table

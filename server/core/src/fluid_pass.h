@@ -11,6 +11,8 @@
 #include <initializer_list>
 #include <vector>
 
+#include "sph/kernel_cubic_monaghan1992.h"
+
 #include "sph/boundary_akinci2012.h"
 #include "sph/neighborhood.h"
 #include "sph/solver.h"
@@ -79,6 +81,44 @@ void for_each_fluid_and_boundary(const SolverContext& ctx, const ParticleState& 
       fn(i, nb, bm != nullptr ? bb.size() : 0, bb);
     }
   }
+}
+
+// Akinci et al. 2012 eq. (6) boundary sums around (xi, yi, zi): sum_b V_b W_ib (the density
+// term, before the factor rho0) and sum_b V_b grad W_ib (kept for the pressure force). The hood
+// holds the boundary fields x, y, z, V_b; bn == 0 means no boundary particles nearby.
+struct BoundarySums {
+  float volume_w = 0.0f;
+  float gx = 0.0f, gy = 0.0f, gz = 0.0f;
+};
+
+inline BoundarySums boundary_sums(const CubicKernel& k, const Neighborhood& bb, size_t bn, float xi,
+                                  float yi, float zi) {
+  BoundarySums out;
+  if (bn == 0) return out;
+  const float* bx = bb.field(0);
+  const float* by = bb.field(1);
+  const float* bz = bb.field(2);
+  const float* bv = bb.field(3);
+  const size_t bm = bb.padded();
+  const float h2 = k.h2;
+  float sum = 0.0f, gx = 0.0f, gy = 0.0f, gz = 0.0f;
+#pragma omp simd reduction(+ : sum, gx, gy, gz)
+  for (size_t j = 0; j < bm; ++j) {
+    const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    const float r = std::sqrt(r2);
+    const bool near = r2 < h2;
+    sum += bv[j] * k.w(r);
+    const float g = bv[j] * k.grad_factor(r);
+    gx += near ? g * dx : 0.0f;
+    gy += near ? g * dy : 0.0f;
+    gz += near ? g * dz : 0.0f;
+  }
+  out.volume_w = sum;
+  out.gx = gx;
+  out.gy = gy;
+  out.gz = gz;
+  return out;
 }
 
 // Sum of v[0..n) in fixed blocks: independent of the thread count, bit for bit.

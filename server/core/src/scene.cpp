@@ -49,6 +49,27 @@ struct SceneReader {
     return Box{a, b};
   }
 
+  struct Sphere {
+    Vec3 center;
+    double radius;
+    Box bounds() const {
+      return {{center.x - radius, center.y - radius, center.z - radius},
+              {center.x + radius, center.y + radius, center.z + radius}};
+    }
+  };
+
+  // "center" and a positive "radius" (blocks and obstacles alike).
+  Result<Sphere> sphere(const json& j, const std::string& field) const {
+    if (!j.contains("center")) return fail(field + ".center", "missing");
+    if (!j.contains("radius")) return fail(field + ".radius", "missing");
+    auto c = vec3(j["center"], field + ".center");
+    if (!c) return c.error();
+    auto r = number(j["radius"], field + ".radius");
+    if (!r) return r.error();
+    if (r.value() <= 0) return fail(field + ".radius", "must be positive");
+    return Sphere{c.value(), r.value()};
+  }
+
   Status check_keys(const json& j, const std::string& field,
                     std::initializer_list<std::string_view> allowed) const {
     for (auto it = j.begin(); it != j.end(); ++it) {
@@ -78,18 +99,12 @@ struct SceneReader {
       if (auto s = check_keys(j, field, {"shape", "center", "radius", "velocity"}); !s) {
         return s.error();
       }
-      if (!j.contains("center")) return fail(field + ".center", "missing");
-      if (!j.contains("radius")) return fail(field + ".radius", "missing");
-      auto c = vec3(j["center"], field + ".center");
-      if (!c) return c.error();
-      auto r = number(j["radius"], field + ".radius");
-      if (!r) return r.error();
-      if (r.value() <= 0) return fail(field + ".radius", "must be positive");
+      auto sp = sphere(j, field);
+      if (!sp) return sp.error();
       b.shape = FluidBlock::Shape::kSphere;
-      b.center = c.value();
-      b.radius = r.value();
-      b.box = {{b.center.x - b.radius, b.center.y - b.radius, b.center.z - b.radius},
-               {b.center.x + b.radius, b.center.y + b.radius, b.center.z + b.radius}};
+      b.center = sp.value().center;
+      b.radius = sp.value().radius;
+      b.box = sp.value().bounds();
     } else {
       return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
     }
@@ -110,18 +125,12 @@ struct SceneReader {
       o.box = bx.value();
     } else if (shape == "sphere") {
       if (auto s = check_keys(j, field, {"shape", "center", "radius"}); !s) return s.error();
-      if (!j.contains("center")) return fail(field + ".center", "missing");
-      if (!j.contains("radius")) return fail(field + ".radius", "missing");
-      auto c = vec3(j["center"], field + ".center");
-      if (!c) return c.error();
-      auto r = number(j["radius"], field + ".radius");
-      if (!r) return r.error();
-      if (r.value() <= 0) return fail(field + ".radius", "must be positive");
+      auto sp = sphere(j, field);
+      if (!sp) return sp.error();
       o.shape = Obstacle::Shape::kSphere;
-      o.center = c.value();
-      o.radius = r.value();
-      o.box = {{o.center.x - o.radius, o.center.y - o.radius, o.center.z - o.radius},
-               {o.center.x + o.radius, o.center.y + o.radius, o.center.z + o.radius}};
+      o.center = sp.value().center;
+      o.radius = sp.value().radius;
+      o.box = sp.value().bounds();
     } else {
       return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
     }

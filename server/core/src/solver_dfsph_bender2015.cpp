@@ -179,26 +179,8 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
           g2 += near ? g * g * r2 : 0.0f;
           cnt += near ? 1 : 0;
         }
-        float bsum = 0, bgx = 0, bgy = 0, bgz = 0;
-        if (bn > 0) {
-          const float* bx = bb.field(0);
-          const float* by = bb.field(1);
-          const float* bz = bb.field(2);
-          const float* bv = bb.field(3);
-          const size_t bm = bb.padded();
-#pragma omp simd reduction(+ : bsum, bgx, bgy, bgz)
-          for (size_t j = 0; j < bm; ++j) {
-            const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
-            const float r2 = dx * dx + dy * dy + dz * dz;
-            const float r = std::sqrt(r2);
-            const bool near = r2 < h2;
-            bsum += bv[j] * k.w(r);
-            const float g = bv[j] * k.grad_factor(r);
-            bgx += near ? g * dx : 0.0f;
-            bgy += near ? g * dy : 0.0f;
-            bgz += near ? g * dz : 0.0f;
-          }
-        }
+        const detail::BoundarySums bs = detail::boundary_sums(k, bb, bn, xi, yi, zi);
+        const float bsum = bs.volume_w, bgx = bs.gx, bgy = bs.gy, bgz = bs.gz;
         const float rho_hat = vol0 * sum + bsum;
         rho_hat_[i] = rho_hat;
         s.density[i] = rho0 * rho_hat;

@@ -75,26 +75,8 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
           sum += k.w(std::sqrt(r2));
           cnt += r2 < h2 ? 1 : 0;
         }
-        float bsum = 0.0f, gx = 0.0f, gy = 0.0f, gz = 0.0f;
-        if (bn > 0) {
-          const float* bx = bb.field(0);
-          const float* by = bb.field(1);
-          const float* bz = bb.field(2);
-          const float* bv = bb.field(3);
-          const size_t bm = bb.padded();
-#pragma omp simd reduction(+ : bsum, gx, gy, gz)
-          for (size_t j = 0; j < bm; ++j) {
-            const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
-            const float r2 = dx * dx + dy * dy + dz * dz;
-            const float r = std::sqrt(r2);
-            const bool near = r2 < h2;
-            bsum += bv[j] * k.w(r);
-            const float g = bv[j] * k.grad_factor(r);
-            gx += near ? g * dx : 0.0f;
-            gy += near ? g * dy : 0.0f;
-            gz += near ? g * dz : 0.0f;
-          }
-        }
+        const detail::BoundarySums bs = detail::boundary_sums(k, bb, bn, xi, yi, zi);
+        const float bsum = bs.volume_w, gx = bs.gx, gy = bs.gy, gz = bs.gz;
         const float rho = mass * sum + rho0 * bsum;
         s.density[i] = rho;
         gbx_[i] = gx;
