@@ -28,10 +28,12 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
                  "Batch mode: run N steps flat out (unless --pace is given), then exit 0")
       ->check(CLI::PositiveNumber);
   const std::map<std::string, Pace> paces{{"realtime", Pace::kRealtime}, {"max", Pace::kMax}};
-  auto* pace = app.add_option("--pace", o.pace,
-                              "realtime: simulated time follows the wall clock; max: flat out")
-                   ->transform(CLI::CheckedTransformer(paces, CLI::ignore_case))
-                   ->default_str("realtime");
+  auto* pace =
+      app.add_option("--pace", o.pace,
+                     "realtime: simulated time follows the wall clock; max: flat out")
+          ->transform(
+              CLI::CheckedTransformer(paces, CLI::ignore_case).description("{realtime,max}"))
+          ->default_str("realtime");
   app.add_flag("--quantize", o.quantize,
                "Send positions and colours as 16-bit integers (half the frame size)");
   const std::map<std::string, LogLevel> levels{{"error", LogLevel::kError},
@@ -39,7 +41,8 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
                                                {"info", LogLevel::kInfo},
                                                {"debug", LogLevel::kDebug}};
   app.add_option("--log-level", o.log_level, "error, warn, info or debug")
-      ->transform(CLI::CheckedTransformer(levels, CLI::ignore_case))
+      ->transform(
+          CLI::CheckedTransformer(levels, CLI::ignore_case).description("{error,warn,info,debug}"))
       ->default_str("info");
   try {
     app.parse(argc, argv);
