@@ -14,11 +14,12 @@
 // (Monaghan 1992). Viscosity (Morris et al. 1997 Laplacian, XSPH) and surface tension (Akinci
 // et al. 2013) as in the WCSPH solver.
 //
-// STATUS: EXPERIMENTAL, NOT VALIDATED, NOT OFFERED IN THE `solver` CHOICES. In a settled tank
-// the unrelaxed Jacobi iteration diverged, and the relaxed one (omega = 0.5) keeps the average
-// density error at the target but does not reach hydrostatic pressure (pressure spikes at the
-// bottom edges, residual motion ~0.2 m/s). Kept compiling so the work is not lost; see the
-// issue #5 report.
+// STATUS: NOT YET OFFERED IN THE `solver` CHOICES. The density solve now follows
+// SPlisHSPlasH (error clamped at >= 0, accumulated pressure increments, omega = 1, warm start
+// from half the previous pressure where compressed) and is stable: in a small dam break it
+// takes ~14x WCSPH's steps at 0.108% mean density error (0.1% asked). A settled tank is not
+// yet hydrostatic (gradient 5.6% off, pressure spikes at the walls, residual motion 0.25 m/s):
+// see tests/physics/dfsph_validation_test.cpp and the issue #5 notes.
 #pragma once
 
 #include <memory>

@@ -52,9 +52,10 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   // density, eq. (15) k^v_i = (D rho_i/Dt / rho0) alpha_i / dt for the divergence.
   const float gain = density ? 1.0f / (dt * dt) : 1.0f / dt;
   const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
-  // Relaxed Jacobi (as IISPH, Ihmsen et al. 2014): with omega = 1 the iteration diverged in
-  // our tank tests; 0.5 is stable but see the header: this solver is not validated yet.
-  constexpr float omega = 0.5f;
+  // As SPlisHSPlasH's TimeStepDFSPH: only compression is corrected (residual clamped at 0)
+  // and the increments accumulate with omega = 1; a projected Jacobi that also lowered
+  // pressures diverged with omega = 1.
+  constexpr float omega = 1.0f;
 
   // Velocity update by the pressure increments dk: 2017 eq. (13)/(16),
   // v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib).
@@ -84,13 +85,8 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
                            });
   };
 
-  // Warm start (2017 sec. 4.3): apply the pressures carried over from the last step.
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
-  for (long i = 0; i < count; ++i) dk_[i] = kk[i];
-  apply();
-
   int iterations = 0;
-  for (int it = 0;; ++it) {
+  for (int it = -1;; ++it) {
     // Residual: 2017 eq. (9) predicted density rho*_i/rho0 = rho_i/rho0 + dt sum_j V_j
     // (v_i - v_j) . grad W_ij + dt v_i . sum_b V_b grad W_ib; eq. (14) its rate for the
     // divergence. Only compression is corrected; k stays >= 0.
@@ -122,10 +118,21 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
           } else {
             e = nbr_[i] < kMinNeighborsForDivergence ? 0.0f : div;
           }
-          const float knew = std::max(kk[i] + omega * e * alpha_[i] * gain, 0.0f);
-          dk_[i] = knew - kk[i];
+          if (it < 0) {
+            // Warm start (2017 sec. 4.3, as SPlisHSPlasH): half the last step's pressure,
+            // only where the prediction compresses.
+            kk[i] = e > 0.0f ? 0.5f * kk[i] : 0.0f;
+            dk_[i] = kk[i];
+            return;
+          }
+          e = std::max(e, 0.0f);
+          dk_[i] = omega * e * alpha_[i] * gain;
           err_[i] = density ? std::max(e, 0.0f) : std::max(e, 0.0f) * dt;
         });
+    if (it < 0) {
+      apply();
+      continue;
+    }
     residual = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
     if ((residual <= target && it >= min_iter) ||
         it >= static_cast<int>(ctx.params.max_iterations)) {
@@ -300,7 +307,9 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
     s.y[i] += s.vy[i] * dt;
     s.z[i] += s.vz[i] * dt;
     // p_i = k_i rho_i^2 / rho0 (k = rho0 p / rho^2).
-    s.pressure[i] = k_[i] * s.density[i] * s.density[i] / rho0;
+    // The step's pressure acceleration is that of k plus the divergence impulse (dt_guess kv)
+    // spread over dt: report both.
+    s.pressure[i] = (k_[i] + kv_[i] * dt_guess / dt) * s.density[i] * s.density[i] / rho0;
   }
   if (ctx.boundary != nullptr) {
     ctx.boundary->enforce(p.wall_restitution, s, ctx.threads);

@@ -1,0 +1,100 @@
+// Validation of the Bender & Koschier 2015/2017 DFSPH solver (issue #5, in progress): density
+// error and leaks in a dam break, time step against WCSPH, determinism. The solver is
+// not among the registry's `solver` choices, so the scenes are parsed with WCSPH and switched
+// to DFSPH in code. Small scenes; Release.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sph/simulation.h"
+
+namespace {
+
+std::unique_ptr<sph::Simulation> make(const std::string& domain_max, const std::string& block_max,
+                                      const std::string& params, bool dfsph, int threads = 2,
+                                      double density_error_target = 0.001) {
+  const std::string text = R"({"name": "t", "domain": {"min": [0, 0, 0], "max": [)" + domain_max +
+                           R"(]}, "blocks": [{"min": [0, 0, 0], "max": [)" + block_max +
+                           R"(]}], "params": {"solver": "wcsph_becker2007", )" + params + "}}";
+  auto scene = sph::parse_scene(text, "test");
+  if (!scene) throw std::runtime_error(scene.error().message);
+  sph::Scene sc = scene.value();
+  if (dfsph) {
+    sc.params.solver = sph::SolverKind::kDfsphBender2015;
+    sc.params.time_step = 5e-3;  // the largest step; CFL and force limits decide
+    sc.params.density_error_target = density_error_target;
+    sc.params.divergence_error_target = density_error_target;
+  }
+  auto sim = sph::Simulation::create(sc, threads);
+  if (!sim) throw std::runtime_error(sim.error().message);
+  return std::move(sim).value();
+}
+
+constexpr const char* kBase = R"("particle_spacing": 0.02, "expected_max_speed": 2.5)";
+
+struct DamBreak {
+  long steps = 0;
+  double dt_sum = 0, err_sum = 0, err_max = 0, iters = 0;
+};
+
+DamBreak dam_break(bool dfsph, double until) {
+  auto sim =
+      make("0.5, 0.3, 0.08", "0.12, 0.24, 0.08", std::string(kBase) + R"(, "viscosity": 1)", dfsph);
+  DamBreak r;
+  while (sim->time() < until) {
+    const auto& st = sim->step();
+    EXPECT_EQ(st.outside_count, 0u) << "t " << sim->time();
+    EXPECT_EQ(st.nonfinite_count, 0u) << "t " << sim->time();
+    if (st.outside_count != 0 || st.nonfinite_count != 0) break;
+    const auto& si = sim->last_solver_info();
+    r.err_sum += si.avg_compression, r.err_max = std::max(r.err_max, si.avg_compression);
+    r.dt_sum += si.dt, r.iters += si.density_iterations + si.divergence_iterations, ++r.steps;
+  }
+  const auto& p = sim->particles();
+  for (size_t i = 0; i < p.size(); ++i) {
+    EXPECT_TRUE(p.x[i] >= 0 && p.x[i] <= 0.5 && p.y[i] >= 0 && p.y[i] <= 0.3 && p.z[i] >= 0 &&
+                p.z[i] <= 0.08);
+  }
+  return r;
+}
+
+// Dam break over 2 s: no particle leaves, and the steps are at least 5x those WCSPH takes on
+// the same scene (measured: about 14x). Issue #5 asks for a mean density error below 0.1%;
+// measured 0.108% (worst step 0.27%), so this guards the present accuracy until it gets there.
+// The settled tank does not reach hydrostatic pressure yet (gradient 5.6% off, residual motion
+// 0.25 m/s), which is why DFSPH is not offered as a `solver` choice.
+TEST(Dfsph, DamBreakNoLeaksLargeStepsDensityError) {
+  const DamBreak d = dam_break(true, 2.0);
+  const DamBreak w = dam_break(false, 0.5);
+  const double ddt = d.dt_sum / d.steps, wdt = w.dt_sum / w.steps;
+  std::printf(
+      "[dam break dfsph] %ld steps, avg dt %.3g s (WCSPH %.3g s, x%.1f), mean avg density "
+      "error %.4f%% (WCSPH %.4f%%), worst step %.4f%%, avg iterations/step %.2f\n",
+      d.steps, ddt, wdt, ddt / wdt, 100 * d.err_sum / d.steps, 100 * w.err_sum / w.steps,
+      100 * d.err_max, d.iters / d.steps);
+  EXPECT_LT(d.err_sum / d.steps, 0.0015);
+  EXPECT_LT(d.err_max, 0.005);
+  EXPECT_GT(ddt, 5 * wdt);
+}
+
+// 1 vs 2 threads bitwise equal, with enough particles (9600) that two threads are used.
+TEST(Dfsph, OneAndTwoThreadsHashEqual) {
+  const auto hash = [](int threads) {
+    auto sim =
+        make("0.8, 0.5, 0.6", "0.4, 0.32, 0.6",
+             std::string(kBase) + R"(, "surface_tension": 0.1, "xsph": 0.05)", true, threads);
+    EXPECT_GE(sim->particles().size(), 9000u);
+    for (int i = 0; i < 15; ++i) sim->step();
+    return std::pair{sim->state_hash(), sim->last_solver_info().avg_compression};
+  };
+  const auto one = hash(1), two = hash(2);
+  EXPECT_EQ(one.first, two.first);
+  EXPECT_EQ(one.second, two.second);
+}
+
+}  // namespace
