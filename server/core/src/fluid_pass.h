@@ -1,6 +1,9 @@
 // Internal helpers shared by the adaptive solvers (not installed): the per-thread gather loop
 // of solver_muller2003.cpp as a template, the boundary-neighbour gather, and sums over fixed
 // blocks so that every reduction is bitwise independent of the thread count.
+// Measured: solver_muller2003.cpp ported onto for_each_fluid ran at 5.7 M particle-steps/s
+// instead of 10.4 M (100k particles, 2 threads; GCC 12 emits masked 8-lane loops inside the
+// lambda), so Müller keeps its hand-written loop, and WCSPH/DFSPH likely leave a factor ~2 here.
 #pragma once
 
 #include <omp.h>
