@@ -103,19 +103,13 @@ void BM_NeighborSearch(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_FullStep)
-    ->Arg(10'000)
-    ->Arg(30'000)
-    ->Arg(100'000)
-    ->Arg(300'000)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_NeighborSearch)
-    ->Arg(10'000)
-    ->Arg(30'000)
-    ->Arg(100'000)
-    ->Arg(300'000)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+// The sizes: 10k, 30k, 100k and 300k particles, timed by the wall clock.
+void lattice_sizes(benchmark::internal::Benchmark* b) {
+  for (int64_t n : {10'000, 30'000, 100'000, 300'000}) b->Arg(n);
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_FullStep)->Apply(lattice_sizes);
+BENCHMARK(BM_NeighborSearch)->Apply(lattice_sizes);
 
 BENCHMARK_MAIN();

@@ -81,6 +81,14 @@ def _values(table, n_fn, get_fn):
     return {_str(get_fn(i).Name()): _value(get_fn(i)) for i in range(n_fn())}
 
 
+def _offset_vector(b, start_vector, offsets):
+    """A FlatBuffers vector of table/string offsets (built back to front)."""
+    start_vector(b, len(offsets))
+    for o in reversed(offsets):
+        b.PrependUOffsetTRelative(o)
+    return b.EndVector()
+
+
 def decode_frame(buf):
     """A Frame buffer as a Frame (positions dequantized if needed). ValueError if not a Frame."""
     if len(buf) < 8 or bytes(buf[4:8]) != b"SPHF":
@@ -208,11 +216,8 @@ class Client:
     def get(self, *names):
         """Current values ({name: value}); all parameters when no name is given."""
         def build(b):
-            offs = [b.CreateString(n) for n in names]
-            GetParams.StartNamesVector(b, len(offs))
-            for o in reversed(offs):
-                b.PrependUOffsetTRelative(o)
-            vec = b.EndVector()
+            vec = _offset_vector(b, GetParams.StartNamesVector,
+                                 [b.CreateString(n) for n in names])
             GetParams.Start(b)
             GetParams.AddNames(b, vec)
             return GetParams.End(b)
@@ -239,10 +244,7 @@ class Client:
                     ParamValue.AddType(b, ParamType.ParamType.Number)
                     ParamValue.AddNumber(b, float(v))
                 offs.append(ParamValue.End(b))
-            SetParams.StartValuesVector(b, len(offs))
-            for o in reversed(offs):
-                b.PrependUOffsetTRelative(o)
-            vec = b.EndVector()
+            vec = _offset_vector(b, SetParams.StartValuesVector, offs)
             SetParams.Start(b)
             SetParams.AddValues(b, vec)
             return SetParams.End(b)
