@@ -22,7 +22,7 @@
 // ~3x quieter at rest than 0.5. Measured (issue #5,
 // tests/physics) with the defaults: ~15x WCSPH's step in a small dam break at a mean density
 // error below the 0.1% target; a settled 20-layer tank within 1.8e-3 m/s rms of rest, its
-// time-averaged pressure within 3% of rho0 g d.
+// pressure gradient within 0.5% of rho g (tests/physics/hydrostatic_tank_test.cpp).
 #pragma once
 
 #include <memory>
