@@ -13,23 +13,24 @@
 
 namespace sph {
 
-struct FluidBlock {
-  enum class Shape { kBox, kSphere } shape = Shape::kBox;
-  Box box;              // kBox
-  Vec3 center;          // kSphere
-  double radius = 0.0;  // kSphere
-  Vec3 velocity;        // initial velocity of every particle in the block
-};
-
-// A static solid inside the domain, sampled with boundary particles by the adaptive solvers
-// (Akinci et al. 2012). No fluid is seeded inside it (nor within half a spacing of it).
-struct Obstacle {
+// A box or a sphere: where a fluid block is seeded, or the solid of an obstacle.
+struct Region {
   enum class Shape { kBox, kSphere } shape = Shape::kBox;
   Box box;              // kBox; for kSphere the sphere's bounding box
   Vec3 center;          // kSphere
   double radius = 0.0;  // kSphere
-  friend bool operator==(const Obstacle&, const Obstacle&) = default;
+  // Inside the region grown by margin, its surface included.
+  bool contains(double x, double y, double z, double margin = 0.0) const;
+  friend bool operator==(const Region&, const Region&) = default;
 };
+
+struct FluidBlock : Region {
+  Vec3 velocity;  // initial velocity of every particle in the block
+};
+
+// A static solid inside the domain, sampled with boundary particles by the adaptive solvers
+// (Akinci et al. 2012). No fluid is seeded inside it (nor within half a spacing of it).
+struct Obstacle : Region {};
 
 struct Scene {
   std::string name;

@@ -49,97 +49,83 @@ struct SceneReader {
     return Box{a, b};
   }
 
-  struct Sphere {
-    Vec3 center;
-    double radius;
-    Box bounds() const {
-      return {{center.x - radius, center.y - radius, center.z - radius},
-              {center.x + radius, center.y + radius, center.z + radius}};
-    }
-  };
-
-  // "center" and a positive "radius" (blocks and obstacles alike).
-  Result<Sphere> sphere(const json& j, const std::string& field) const {
-    if (!j.contains("center")) return fail(field + ".center", "missing");
-    if (!j.contains("radius")) return fail(field + ".radius", "missing");
-    auto c = vec3(j["center"], field + ".center");
-    if (!c) return c.error();
-    auto r = number(j["radius"], field + ".radius");
-    if (!r) return r.error();
-    if (r.value() <= 0) return fail(field + ".radius", "must be positive");
-    return Sphere{c.value(), r.value()};
-  }
-
   Status check_keys(const json& j, const std::string& field,
                     std::initializer_list<std::string_view> allowed) const {
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool known = false;
-      for (auto a : allowed) known = known || it.key() == a;
+      for (auto a : allowed) known = known || (!a.empty() && it.key() == a);
       if (!known) return fail(field.empty() ? it.key() : field + "." + it.key(), "unknown field");
     }
     return Ok{};
   }
 
-  Result<FluidBlock> block(const json& j, const std::string& field) const {
+  // The "shape" of a block or an obstacle: "box" with min and max, or "sphere" with center
+  // and radius. Other keys than these, "shape" and `extra` are rejected. A block without
+  // "shape" is a box; an obstacle must name its shape.
+  Result<Region> region(const json& j, const std::string& field, bool shape_required,
+                        std::string_view extra = {}) const {
     if (!j.is_object()) return fail(field, "expected an object");
+    std::string shape = "box";
+    if (j.contains("shape")) {
+      if (!j["shape"].is_string()) return fail(field + ".shape", "expected a string");
+      shape = j["shape"].get<std::string>();
+    } else if (shape_required) {
+      return fail(field + ".shape", "missing (box or sphere)");
+    }
+    Region out;
+    if (shape == "box") {
+      if (auto s = check_keys(j, field, {"shape", "min", "max", extra}); !s) return s.error();
+      auto bx = box(j, field);
+      if (!bx) return bx.error();
+      out.shape = Region::Shape::kBox;
+      out.box = bx.value();
+    } else if (shape == "sphere") {
+      if (auto s = check_keys(j, field, {"shape", "center", "radius", extra}); !s) {
+        return s.error();
+      }
+      if (!j.contains("center")) return fail(field + ".center", "missing");
+      if (!j.contains("radius")) return fail(field + ".radius", "missing");
+      auto c = vec3(j["center"], field + ".center");
+      if (!c) return c.error();
+      auto r = number(j["radius"], field + ".radius");
+      if (!r) return r.error();
+      if (r.value() <= 0) return fail(field + ".radius", "must be positive");
+      const Vec3 o = c.value();
+      const double rad = r.value();
+      out.shape = Region::Shape::kSphere;
+      out.center = o;
+      out.radius = rad;
+      out.box = {{o.x - rad, o.y - rad, o.z - rad}, {o.x + rad, o.y + rad, o.z + rad}};
+    } else {
+      return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
+    }
+    return out;
+  }
+
+  Result<FluidBlock> block(const json& j, const std::string& field) const {
+    auto r = region(j, field, /*shape_required=*/false, "velocity");
+    if (!r) return r.error();
     FluidBlock b;
-    const std::string shape = j.value("shape", std::string("box"));
+    static_cast<Region&>(b) = r.value();
     if (j.contains("velocity")) {
       auto v = vec3(j["velocity"], field + ".velocity");
       if (!v) return v.error();
       b.velocity = v.value();
     }
-    if (shape == "box") {
-      if (auto s = check_keys(j, field, {"shape", "min", "max", "velocity"}); !s) return s.error();
-      auto bx = box(j, field);
-      if (!bx) return bx.error();
-      b.shape = FluidBlock::Shape::kBox;
-      b.box = bx.value();
-    } else if (shape == "sphere") {
-      if (auto s = check_keys(j, field, {"shape", "center", "radius", "velocity"}); !s) {
-        return s.error();
-      }
-      auto sp = sphere(j, field);
-      if (!sp) return sp.error();
-      b.shape = FluidBlock::Shape::kSphere;
-      b.center = sp.value().center;
-      b.radius = sp.value().radius;
-      b.box = sp.value().bounds();
-    } else {
-      return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
-    }
     return b;
   }
 
   Result<Obstacle> obstacle(const json& j, const std::string& field, const Box& domain) const {
-    if (!j.is_object()) return fail(field, "expected an object");
-    if (!j.contains("shape")) return fail(field + ".shape", "missing (box or sphere)");
-    if (!j["shape"].is_string()) return fail(field + ".shape", "expected a string");
-    const std::string shape = j["shape"].get<std::string>();
-    Obstacle o;
-    if (shape == "box") {
-      if (auto s = check_keys(j, field, {"shape", "min", "max"}); !s) return s.error();
-      auto bx = box(j, field);
-      if (!bx) return bx.error();
-      o.shape = Obstacle::Shape::kBox;
-      o.box = bx.value();
-    } else if (shape == "sphere") {
-      if (auto s = check_keys(j, field, {"shape", "center", "radius"}); !s) return s.error();
-      auto sp = sphere(j, field);
-      if (!sp) return sp.error();
-      o.shape = Obstacle::Shape::kSphere;
-      o.center = sp.value().center;
-      o.radius = sp.value().radius;
-      o.box = sp.value().bounds();
-    } else {
-      return fail(field + ".shape", "unknown shape '" + shape + "' (box or sphere)");
-    }
+    auto r = region(j, field, /*shape_required=*/true);
+    if (!r) return r.error();
     // An obstacle must overlap the domain, or it could never touch the fluid.
-    const Box& b = o.box;
+    const Box& b = r.value().box;
     if (b.max.x <= domain.min.x || b.min.x >= domain.max.x || b.max.y <= domain.min.y ||
         b.min.y >= domain.max.y || b.max.z <= domain.min.z || b.min.z >= domain.max.z) {
       return fail(field, "lies entirely outside the domain");
     }
+    Obstacle o;
+    static_cast<Region&>(o) = r.value();
     return o;
   }
 
@@ -156,24 +142,17 @@ struct SceneReader {
   }
 };
 
-bool inside_block(const FluidBlock& b, double x, double y, double z) {
-  if (b.shape == FluidBlock::Shape::kBox) return b.box.contains(x, y, z);
-  const double dx = x - b.center.x, dy = y - b.center.y, dz = z - b.center.z;
-  return dx * dx + dy * dy + dz * dz <= b.radius * b.radius;
-}
+}  // namespace
 
-// Inside the obstacle grown by margin.
-bool inside_obstacle(const Obstacle& o, double margin, double x, double y, double z) {
-  if (o.shape == Obstacle::Shape::kBox) {
-    return x >= o.box.min.x - margin && x <= o.box.max.x + margin && y >= o.box.min.y - margin &&
-           y <= o.box.max.y + margin && z >= o.box.min.z - margin && z <= o.box.max.z + margin;
+bool Region::contains(double x, double y, double z, double margin) const {
+  if (shape == Shape::kBox) {
+    return x >= box.min.x - margin && x <= box.max.x + margin && y >= box.min.y - margin &&
+           y <= box.max.y + margin && z >= box.min.z - margin && z <= box.max.z + margin;
   }
-  const double dx = x - o.center.x, dy = y - o.center.y, dz = z - o.center.z;
-  const double r = o.radius + margin;
+  const double dx = x - center.x, dy = y - center.y, dz = z - center.z;
+  const double r = radius + margin;
   return dx * dx + dy * dy + dz * dz <= r * r;
 }
-
-}  // namespace
 
 Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
   SceneReader r{std::string(source)};
@@ -280,14 +259,14 @@ Result<ParticleState> seed_particles(const Scene& scene, const Params& params) {
           const double x = d.min.x + (i + 0.5) * s;
           const double y = d.min.y + (jy + 0.5) * s;
           const double z = d.min.z + (k + 0.5) * s;
-          if (!inner.contains(x, y, z) || !inside_block(b, x, y, z)) continue;
+          if (!inner.contains(x, y, z) || !b.contains(x, y, z)) continue;
           bool blocked = false;
           for (const Obstacle& o : scene.obstacles)
-            blocked = blocked || inside_obstacle(o, 0.5 * s, x, y, z);
+            blocked = blocked || o.contains(x, y, z, 0.5 * s);
           if (blocked) continue;
           bool earlier = false;
           for (size_t pj = 0; pj < bi && !earlier; ++pj)
-            earlier = inside_block(scene.blocks[pj], x, y, z);
+            earlier = scene.blocks[pj].contains(x, y, z);
           if (earlier) continue;
           state.push_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z),
                           static_cast<float>(b.velocity.x), static_cast<float>(b.velocity.y),
