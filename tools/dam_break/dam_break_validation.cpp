@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -101,8 +102,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Dam break of a column a x 2a in a thin slab; prints T Z H rows"};
   app.add_option("--a", o.a, "Column width a [m]")->check(CLI::Range(0.01, 10.0));
   app.add_option("--resolution", o.resolution, "Particles across a")->check(CLI::Range(4, 400));
+  const auto choices = sph::find_param("solver")->choices;
   app.add_option("--solver", o.solver, "Pressure solver")
-      ->check(CLI::IsMember({"muller2003", "wcsph_becker2007", "dfsph_bender2015"}));
+      ->check(CLI::IsMember(std::vector<std::string>(choices.begin(), choices.end())));
   app.add_option("--threads", o.threads, "OpenMP threads (0 = default)");
   app.add_option("--t-max", o.t_max, "End time in T units")->check(CLI::Range(0.0, 100.0));
   app.add_option("--out-dt", o.out_dt, "Output interval in T units")->check(CLI::Range(1e-4, 10.0));

@@ -1,5 +1,6 @@
 #include "sph/params.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -8,8 +9,10 @@
 namespace sph {
 namespace {
 
+// Indexed by SolverKind: the one list of solver names.
 constexpr std::array<std::string_view, 3> kSolverChoices = {"muller2003", "wcsph_becker2007",
                                                             "dfsph_bender2015"};
+static_assert(static_cast<size_t>(SolverKind::kDfsphBender2015) + 1 == kSolverChoices.size());
 
 // A declaration plus how to read and write it in Params. Setters receive validated values.
 struct ParamEntry {
@@ -36,10 +39,10 @@ const std::array<ParamEntry, kParamCount>& entries() {
         ParamMutability::kLive, kSolverChoices},
        [](const Params& p) -> ParamValue { return std::string(solver_name(p.solver)); },
        [](Params& p, const ParamValue& v) {
-         const std::string& s = std::get<std::string>(v);
-         p.solver = s == "wcsph_becker2007"   ? SolverKind::kWcsphBecker2007
-                    : s == "dfsph_bender2015" ? SolverKind::kDfsphBender2015
-                                              : SolverKind::kMuller2003;
+         // Validated against kSolverChoices already.
+         const auto it =
+             std::find(kSolverChoices.begin(), kSolverChoices.end(), std::get<std::string>(v));
+         p.solver = static_cast<SolverKind>(it - kSolverChoices.begin());
        }},
       {{"particle_spacing",
         "m",
@@ -372,15 +375,8 @@ Status validate(const ParamDecl& d, const ParamValue& v) {
 }  // namespace
 
 std::string_view solver_name(SolverKind kind) {
-  switch (kind) {
-    case SolverKind::kMuller2003:
-      return "muller2003";
-    case SolverKind::kWcsphBecker2007:
-      return "wcsph_becker2007";
-    case SolverKind::kDfsphBender2015:
-      return "dfsph_bender2015";
-  }
-  return "unknown";
+  const auto i = static_cast<size_t>(kind);
+  return i < kSolverChoices.size() ? kSolverChoices[i] : "unknown";
 }
 
 std::string_view param_type_name(ParamType type) {
