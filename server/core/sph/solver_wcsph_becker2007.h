@@ -47,9 +47,4 @@ class SolverWcsphBecker2007 final : public Solver {
   SurfaceTensionAkinci2013 surface_tension_;
 };
 
-// Monaghan's smoothing length h/2 in the time-step limits; returns the largest dt allowed by
-// the CFL (with sound speed c; 0 for incompressible solvers), force and viscosity limits and
-// the time_step cap.
-double adaptive_time_step(const Params& params, double sound_speed, double v_max, double a_max);
-
 }  // namespace sph

@@ -18,6 +18,7 @@
 #include "sph/neighborhood.h"
 #include "sph/params.h"
 #include "sph/solver.h"
+#include "sph/solver_muller2003.h"
 
 namespace sph::detail {
 
@@ -169,6 +170,32 @@ inline BoundarySums boundary_sums(const CubicKernel& k, const Neighborhood& bb, 
   out.gy = gy;
   out.gz = gz;
   return out;
+}
+
+// Largest dt of the adaptive solvers, capped by time_step. h is Monaghan's smoothing length,
+// half of our kernel support. sound_speed is 0 for incompressible solvers.
+inline double adaptive_time_step(const Params& p, double sound_speed, double v_max, double a_max) {
+  const double h = 0.5 * p.smoothing_length();
+  double dt = p.time_step;
+  // Becker & Teschner 2007 sec. 3.3 (after Monaghan 1992): CFL dt <= lambda h / (c + v_max).
+  const double speed = sound_speed + v_max;
+  if (speed > 0) dt = std::min(dt, p.cfl_number * h / speed);
+  // Force limit dt <= 0.25 sqrt(h / a_max).
+  if (a_max > 0) dt = std::min(dt, 0.25 * std::sqrt(h / a_max));
+  // Viscous diffusion limit dt <= 0.125 h^2 / nu (Morris et al. 1997, eq. 13).
+  const double nu = p.viscosity / p.rest_density;
+  if (nu > 0) dt = std::min(dt, 0.125 * h * h / nu);
+  return dt;
+}
+
+// The last resort behind the boundary forces, after the positions moved: no particle ends a
+// step outside the walls (or inside an obstacle).
+inline void keep_inside(const SolverContext& ctx, ParticleState& s) {
+  if (ctx.boundary != nullptr) {
+    ctx.boundary->enforce(ctx.params.wall_restitution, s, ctx.threads);
+  } else {
+    apply_box_walls(ctx.domain, ctx.params.wall_restitution, s, ctx.threads);
+  }
 }
 
 // Sum of v[0..n) in fixed blocks: independent of the thread count, bit for bit.

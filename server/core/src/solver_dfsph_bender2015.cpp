@@ -5,8 +5,6 @@
 
 #include "fluid_pass.h"
 #include "sph/kernel_cubic_monaghan1992.h"
-#include "sph/solver_muller2003.h"
-#include "sph/solver_wcsph_becker2007.h"
 
 namespace sph {
 
@@ -127,7 +125,7 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
           }
           e = std::max(e, 0.0f);
           dk_[i] = omega * e * alpha_[i] * gain;
-          err_[i] = density ? std::max(e, 0.0f) : std::max(e, 0.0f) * dt;
+          err_[i] = density ? e : e * dt;
         });
     residual = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
     if ((residual <= target && it >= min_iter) ||
@@ -286,7 +284,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   const double v_max = detail::max_norm(s.vx.data(), s.vy.data(), s.vz.data(), n, ctx.threads);
   const double a_max = detail::max_norm(s.ax.data(), s.ay.data(), s.az.data(), n, ctx.threads);
   const float dt =
-      static_cast<float>(adaptive_time_step(p, 0.0, v_max + a_max * p.time_step, a_max));
+      static_cast<float>(detail::adaptive_time_step(p, 0.0, v_max + a_max * p.time_step, a_max));
 
   // Predicted velocities v* = v + dt a_nonpressure (+ XSPH).
 #pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
@@ -311,11 +309,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
     // spread over dt: report both.
     s.pressure[i] = (k_[i] + kv_[i] * dt_guess / dt) * s.density[i] * s.density[i] / rho0;
   }
-  if (ctx.boundary != nullptr) {
-    ctx.boundary->enforce(p.wall_restitution, s, ctx.threads);
-  } else {
-    apply_box_walls(ctx.domain, p.wall_restitution, s, ctx.threads);
-  }
+  detail::keep_inside(ctx, s);
 
   // Keep this step's pressures for the next warm start (only when warm starting).
   if (warm) {

@@ -5,7 +5,6 @@
 
 #include "fluid_pass.h"
 #include "sph/kernel_cubic_monaghan1992.h"
-#include "sph/solver_muller2003.h"
 
 namespace sph {
 
@@ -24,20 +23,6 @@ size_t SolverWcsphBecker2007::memory_bytes() const {
     b += a->capacity() * sizeof(float);
   }
   return b;
-}
-
-double adaptive_time_step(const Params& p, double c, double v_max, double a_max) {
-  const double h = 0.5 * p.smoothing_length();
-  double dt = p.time_step;
-  // Becker & Teschner 2007 sec. 3.3 (after Monaghan 1992): CFL dt <= lambda h / (c + v_max).
-  const double speed = c + v_max;
-  if (speed > 0) dt = std::min(dt, p.cfl_number * h / speed);
-  // Force limit dt <= 0.25 sqrt(h / a_max).
-  if (a_max > 0) dt = std::min(dt, 0.25 * std::sqrt(h / a_max));
-  // Viscous diffusion limit dt <= 0.125 h^2 / nu (Morris et al. 1997, eq. 13).
-  const double nu = p.viscosity / p.rest_density;
-  if (nu > 0) dt = std::min(dt, 0.125 * h * h / nu);
-  return dt;
 }
 
 SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleState& s) {
@@ -150,7 +135,7 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
   // Adaptive time step from the current speeds and accelerations.
   const double v_max = detail::max_norm(s.vx.data(), s.vy.data(), s.vz.data(), n, ctx.threads);
   const double a_max = detail::max_norm(s.ax.data(), s.ay.data(), s.az.data(), n, ctx.threads);
-  const double dt_d = adaptive_time_step(p, c, v_max, a_max);
+  const double dt_d = detail::adaptive_time_step(p, c, v_max, a_max);
   const float dt = static_cast<float>(dt_d);
 
   // Symplectic Euler, XSPH smoothing added to the new velocity.
@@ -164,11 +149,7 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
     s.y[i] += s.vy[i] * dt;
     s.z[i] += s.vz[i] * dt;
   }
-  if (ctx.boundary != nullptr) {
-    ctx.boundary->enforce(p.wall_restitution, s, ctx.threads);
-  } else {
-    apply_box_walls(ctx.domain, p.wall_restitution, s, ctx.threads);
-  }
+  detail::keep_inside(ctx, s);
 
   SolverStepInfo info;
   info.dt = static_cast<double>(dt);
