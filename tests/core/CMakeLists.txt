@@ -9,6 +9,7 @@ add_executable(sph_core_tests
 )
 target_link_libraries(sph_core_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_core_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
+target_include_directories(sph_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # Each test is its own CTest entry; the long dam-break run gets a label of its own so the
 # sanitizer build can skip it.
 # Passive OpenMP waiting: a spinning barrier partner that the OS has descheduled (another
@@ -21,6 +22,7 @@ gtest_discover_tests(sph_core_tests
 add_executable(sph_core_slow_tests dam_break_test.cpp)
 target_link_libraries(sph_core_slow_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_core_slow_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
+target_include_directories(sph_core_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS slow TIMEOUT 600
   ENVIRONMENT OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
 

@@ -11,20 +11,15 @@
 
 namespace {
 
-using sph::Simulation;
 
-std::unique_ptr<Simulation> make_sim(const sph::Scene& scene, int threads = 2) {
-  auto sim = Simulation::create(scene, threads);
-  if (!sim) throw std::runtime_error(sim.error().message);
-  return std::move(sim).value();
-}
+using sph::test::simulation;
 
 // Interior particles of a resting lattice at the scene spacing have density ~rho0, because the
 // mass is rho0 * spacing^3.
 TEST(Physics, RestingLatticeInteriorDensityIsRestDensity) {
   auto scene = sph::test::box_scene("-1,-1,-1", "1,1,1", "0,0,0", "0.32,0.32,0.32",
                                     R"("particle_spacing": 0.02, "gravity": [0,0,0])");
-  auto sim = make_sim(scene);
+  auto sim = simulation(scene);
   sim->step();
   const auto& p = sim->particles();
   const double h = sim->params().smoothing_length();
@@ -47,7 +42,7 @@ TEST(Physics, RandomBlobConservesMomentum) {
   auto scene = sph::test::box_scene("-10,-10,-10", "10,10,10", "0,0,0", "0.3,0.3,0.3",
                                     R"("particle_spacing": 0.02, "gravity": [0,0,0],
                                        "viscosity": 2.0, "time_step": 0.0002)");
-  auto sim = make_sim(scene);
+  auto sim = simulation(scene);
   // Perturb the lattice and give random velocities, so pressure and viscosity both act.
   {
     auto& p = const_cast<sph::ParticleState&>(sim->particles());
@@ -93,7 +88,7 @@ TEST(Physics, RandomBlobConservesMomentum) {
 TEST(Physics, FreeFallFollowsSymplecticEuler) {
   auto scene = sph::test::box_scene("-100,-100,-100", "100,100,100", "0,0,0", "0.02,0.02,0.02",
                                     R"("particle_spacing": 0.02, "time_step": 0.001)");
-  auto sim = make_sim(scene, 1);
+  auto sim = simulation(scene, 1);
   ASSERT_EQ(sim->particles().size(), 1u);
   const double y0 = sim->particles().y[0], g = -9.81, dt = 0.001;
   const int n = 1000;
@@ -111,7 +106,7 @@ TEST(Physics, VelocityDampingDecaysTowardTerminalSpeed) {
   auto scene = sph::test::box_scene("-100,-100,-100", "100,100,100", "0,0,0", "0.02,0.02,0.02",
                                     R"("particle_spacing": 0.02, "time_step": 0.001,
                                        "velocity_damping": 10)");
-  auto sim = make_sim(scene, 1);
+  auto sim = simulation(scene, 1);
   const double g = -9.81, dt = 0.001, f = std::exp(-10.0 * dt);
   double v = 0;
   for (int i = 0; i < 2000; ++i) {
@@ -135,7 +130,7 @@ TEST(Physics, HydrostaticColumnPressureGrowsWithDepth) {
                                     R"("particle_spacing": 0.02, "stiffness": 900,
                                        "viscosity": 20.0, "time_step": 0.0004,
                                        "wall_restitution": 0.0)");
-  auto sim = make_sim(scene);
+  auto sim = simulation(scene);
   for (int i = 0; i < 5000; ++i) {
     const auto& st = sim->step();
     ASSERT_FALSE(st.blew_up()) << "step " << i;
@@ -187,7 +182,7 @@ TEST(Physics, HydrostaticColumnPressureGrowsWithDepth) {
 }
 
 TEST(Physics, BadParameterBatchChangesNothing) {
-  auto sim = make_sim(sph::test::shipped_scene("tiny"));
+  auto sim = simulation(sph::test::shipped_scene("tiny"));
   for (int i = 0; i < 10; ++i) sim->step();
   const uint64_t hash = sim->state_hash();
   const sph::Params before = sim->params();
@@ -202,7 +197,7 @@ TEST(Physics, BadParameterBatchChangesNothing) {
 
 TEST(Physics, UnseedableSpacingIsRefusedAndChangesNothing) {
   // dam_break at 2 mm would be 16 million particles: refused before anything changes.
-  auto sim = make_sim(sph::test::shipped_scene("dam_break"));
+  auto sim = simulation(sph::test::shipped_scene("dam_break"));
   sim->step();
   const uint64_t hash = sim->state_hash();
   const sph::Params before = sim->params();
@@ -217,7 +212,7 @@ TEST(Physics, UnseedableSpacingIsRefusedAndChangesNothing) {
 }
 
 TEST(Physics, SpacingChangeReseedsAndLiveChangeDoesNot) {
-  auto sim = make_sim(sph::test::shipped_scene("tiny"));
+  auto sim = simulation(sph::test::shipped_scene("tiny"));
   for (int i = 0; i < 10; ++i) sim->step();
   const size_t n = sim->particles().size();
   const std::vector<sph::ParamUpdate> live = {{"viscosity", 1.0}};
@@ -235,8 +230,8 @@ TEST(Physics, SpacingChangeReseedsAndLiveChangeDoesNot) {
 }
 
 TEST(Physics, ResetRestoresTheInitialState) {
-  auto sim = make_sim(sph::test::shipped_scene("tiny"));
-  auto fresh = make_sim(sph::test::shipped_scene("tiny"));
+  auto sim = simulation(sph::test::shipped_scene("tiny"));
+  auto fresh = simulation(sph::test::shipped_scene("tiny"));
   for (int i = 0; i < 50; ++i) sim->step();
   ASSERT_NE(sim->state_hash(), fresh->state_hash());
   ASSERT_TRUE(sim->reset().ok());
@@ -246,7 +241,7 @@ TEST(Physics, ResetRestoresTheInitialState) {
 }
 
 TEST(Physics, BlowUpIsDetectedAndReported) {
-  auto sim = make_sim(sph::test::shipped_scene("tiny"));
+  auto sim = simulation(sph::test::shipped_scene("tiny"));
   sim->step();
   EXPECT_FALSE(sim->last_stats().blew_up());
   // A non-finite position in one particle: the step reports it (count and seeding id), the
@@ -263,7 +258,7 @@ TEST(Physics, BlowUpIsDetectedAndReported) {
 }
 
 TEST(Physics, MemoryPerParticleIsBounded) {
-  auto sim = make_sim(sph::test::shipped_scene("dam_break"));
+  auto sim = simulation(sph::test::shipped_scene("dam_break"));
   sim->step();
   EXPECT_LE(sim->memory_bytes_per_particle(), 150.0);
 }

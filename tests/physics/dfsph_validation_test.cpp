@@ -7,32 +7,26 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sph/simulation.h"
+#include "test_scenes.h"
 
 namespace {
 
 std::unique_ptr<sph::Simulation> make(const std::string& domain_max, const std::string& block_max,
                                       const std::string& params, bool dfsph, int threads = 2,
                                       double density_error_target = 0.001) {
-  const std::string text = R"({"name": "t", "domain": {"min": [0, 0, 0], "max": [)" + domain_max +
-                           R"(]}, "blocks": [{"min": [0, 0, 0], "max": [)" + block_max +
-                           R"(]}], "params": {"solver": "wcsph_becker2007", )" + params + "}}";
-  auto scene = sph::parse_scene(text, "test");
-  if (!scene) throw std::runtime_error(scene.error().message);
-  sph::Scene sc = scene.value();
+  sph::Scene sc = sph::test::box_scene("0, 0, 0", domain_max, "0, 0, 0", block_max,
+                                       R"("solver": "wcsph_becker2007", )" + params);
   if (dfsph) {
     sc.params.solver = sph::SolverKind::kDfsphBender2015;
     sc.params.time_step = 5e-3;  // the largest step; CFL and force limits decide
     sc.params.density_error_target = density_error_target;
     sc.params.divergence_error_target = density_error_target;
   }
-  auto sim = sph::Simulation::create(sc, threads);
-  if (!sim) throw std::runtime_error(sim.error().message);
-  return std::move(sim).value();
+  return sph::test::simulation(sc, threads);
 }
 
 constexpr const char* kBase = R"("particle_spacing": 0.02, "expected_max_speed": 2.5)";

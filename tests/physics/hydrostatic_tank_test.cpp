@@ -30,11 +30,11 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sph/simulation.h"
+#include "test_scenes.h"
 
 namespace {
 
@@ -52,16 +52,10 @@ TankResult settled_tank(const std::string& solver, const std::string& params, do
                         double kS = 0.02, double min_depth = 0.0) {
   constexpr double kH = 0.4, kG = 9.81, kRho0 = 1000;
   const std::string w = std::to_string(kW);
-  const std::string text = R"({"name": "tank", "domain": {"min": [0, 0, 0], "max": [)" + w +
-                           R"(, 0.52, )" + w + R"(]}, "blocks": [{"min": [0, 0, 0], "max": [)" + w +
-                           ", 0.4, " + w + R"(]}], "params": {"solver": ")" + solver +
-                           R"(", "particle_spacing": )" + std::to_string(kS) +
-                           R"(, "expected_max_speed": 2.5, )" + params + "}}";
-  auto scene = sph::parse_scene(text, "tank");
-  if (!scene) throw std::runtime_error(scene.error().message);
-  auto created = sph::Simulation::create(scene.value(), 2);
-  if (!created) throw std::runtime_error(created.error().message);
-  auto sim = std::move(created).value();
+  auto sim = sph::test::simulation(
+      sph::test::box_scene("0, 0, 0", w + ", 0.52, " + w, "0, 0, 0", w + ", 0.4, " + w,
+                           R"("solver": ")" + solver + R"(", "particle_spacing": )" +
+                               std::to_string(kS) + R"(, "expected_max_speed": 2.5, )" + params));
   const double h = sim->params().smoothing_length(), mass = sim->params().particle_mass();
 
   const std::vector<sph::ParamUpdate> damp = {{"velocity_damping", 5.0}};

@@ -8,20 +8,16 @@
 #include <vector>
 
 #include "sph/simulation.h"
+#include "test_scenes.h"
 
 namespace {
 
+// A box block in a domain from the origin to domain_max.
 std::unique_ptr<sph::Simulation> make(const std::string& domain_max, const std::string& block_min,
                                       const std::string& block_max, const std::string& params,
                                       int threads = 2, const std::string& extra = "") {
-  const std::string text = R"({"name": "t", "domain": {"min": [0, 0, 0], "max": [)" + domain_max +
-                           R"(]}, "blocks": [{"min": [)" + block_min + R"(], "max": [)" +
-                           block_max + R"(]}])" + extra + R"(, "params": {)" + params + "}}";
-  auto scene = sph::parse_scene(text, "test");
-  if (!scene) throw std::runtime_error(scene.error().message);
-  auto sim = sph::Simulation::create(scene.value(), threads);
-  if (!sim) throw std::runtime_error(sim.error().message);
-  return std::move(sim).value();
+  return sph::test::simulation(
+      sph::test::box_scene("0, 0, 0", domain_max, block_min, block_max, params, extra), threads);
 }
 
 constexpr const char* kWcsph = R"("solver": "wcsph_becker2007", "particle_spacing": 0.02)";
