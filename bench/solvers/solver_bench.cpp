@@ -1,6 +1,5 @@
-// Solver benchmarks: one step of each pressure solver on a dam-break block of about 100k
-// particles (0.4 x 0.8 x 0.4 m at spacing 0.0108 m in a 1.6 x 1.0 x 0.4 m box, gravity on),
-// the layout of scenes/dam_break.json at a finer spacing. items_per_second is particle-steps
+// Solver benchmarks: one step of each pressure solver on scenes/dam_break.json at a finer
+// spacing (about 100k particles, gravity on). items_per_second is particle-steps
 // per second; counters give the mean time step, simulated seconds per wall-clock second, the
 // mean density error and the neighbours per particle (and, for DFSPH, the pressure-solve
 // iterations per step). Threads follow OMP_NUM_THREADS.
@@ -9,37 +8,40 @@
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sph/scene.h"
+#include "sph/scene_files.h"
 #include "sph/simulation.h"
 
 namespace {
 
-// Müller 2003: c = sqrt(k) = 50 m/s > 10 v_max (v_max ~ sqrt(2 g 0.8) = 4 m/s) and
-// dt = 1.6e-4 s <= 0.4 h / c = 1.7e-4 s. WCSPH: c = 10 * expected_max_speed = 40 m/s, the
-// step is adaptive (CFL 0.4) and time_step only caps it. DFSPH: adaptive as well, capped at
-// 5 ms (the viscosity limit 0.125 h_M^2 / nu = 2.2 ms decides first).
-// extra: more "params" members, e.g. R"(, "warm_start": 0.5)".
-sph::Scene dam_break_100k(const std::string& solver, const std::string& extra) {
-  const std::string text = R"({"name": "dam_break_100k",
-      "domain": {"min": [0, 0, 0], "max": [1.6, 1.0, 0.4]},
-      "blocks": [{"min": [0, 0, 0], "max": [0.4, 0.8, 0.4]}],
-      "params": {"solver": ")" +
-                           solver + R"(", "particle_spacing": 0.0108,
-                 "smoothing_ratio": 2.0, "rest_density": 1000, "stiffness": 2500,
-                 "viscosity": 6.75, "time_step": )" +
-                           (solver == "muller2003"         ? "0.00016"
-                            : solver == "dfsph_bender2015" ? "0.005"
-                                                           : "0.001") +
-                           R"(, "expected_max_speed": 4, "cfl_number": 0.4)" + extra + "}}";
-  auto scene = sph::parse_scene(text, "dam_break_100k");
-  if (!scene) throw std::runtime_error(scene.error().message);
-  return scene.value();
+// scenes/dam_break.json (a 0.4 x 0.8 x 0.4 m column in a 1.6 x 1.0 x 0.4 m box) at spacing
+// 0.0108 m, about 100k particles, with viscosity 6.75 Pa s. Müller 2003: c = sqrt(k) = 50 m/s
+// > 10 v_max (v_max ~ sqrt(2 g 0.8) = 4 m/s) and dt = 1.6e-4 s <= 0.4 h / c = 1.7e-4 s.
+// WCSPH: c = 10 * expected_max_speed = 40 m/s, the step is adaptive (CFL 0.4) and time_step
+// only caps it. DFSPH: adaptive as well, capped at 5 ms (the viscosity limit
+// 0.125 h_M^2 / nu = 2.2 ms decides first).
+sph::Scene dam_break_100k(const std::string& solver, double warm_start) {
+  auto loaded = sph::load_scene("dam_break");
+  if (!loaded) throw std::runtime_error(loaded.error().message);
+  sph::Scene scene = loaded.value();
+  const double time_step = solver == "muller2003"         ? 1.6e-4
+                           : solver == "dfsph_bender2015" ? 5e-3
+                                                          : 1e-3;
+  const std::vector<sph::ParamUpdate> updates = {
+      {"solver", solver},         {"particle_spacing", 0.0108}, {"viscosity", 6.75},
+      {"time_step", time_step},   {"expected_max_speed", 4.0},  {"cfl_number", 0.4},
+      {"warm_start", warm_start},
+  };
+  auto params = sph::apply_param_updates(scene.params, updates);
+  if (!params) throw std::runtime_error(params.error().message);
+  scene.params = params.value();
+  return scene;
 }
 
-void BM_SolverStep(benchmark::State& state, const std::string& solver,
-                   const std::string& extra = "") {
-  auto sim = sph::Simulation::create(dam_break_100k(solver, extra), 0);
+void BM_SolverStep(benchmark::State& state, const std::string& solver, double warm_start = 0.0) {
+  auto sim = sph::Simulation::create(dam_break_100k(solver, warm_start), 0);
   if (!sim) {
     state.SkipWithError(sim.error().message.c_str());
     return;
@@ -82,8 +84,7 @@ BENCHMARK_CAPTURE(BM_SolverStep, wcsph_becker2007, std::string("wcsph_becker2007
 BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015, std::string("dfsph_bender2015"))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_warm_start, std::string("dfsph_bender2015"),
-                  std::string(R"(, "warm_start": 0.5)"))
+BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_warm_start, std::string("dfsph_bender2015"), 0.5)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
