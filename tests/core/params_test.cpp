@@ -5,8 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <vector>
 
 #include "sph/params.h"
+#include "sph/solver.h"
 
 namespace {
 
@@ -31,6 +33,22 @@ TEST(Params, RegistryIsCompleteAndConsistent) {
     EXPECT_NE(sph::find_param(n), nullptr) << n;
   }
   EXPECT_EQ(sph::find_param("nope"), nullptr);
+}
+
+// Every solver choice of the registry selects the solver of that name.
+TEST(Params, EverySolverChoiceBuildsThatSolver) {
+  const sph::ParamDecl* decl = sph::find_param("solver");
+  ASSERT_NE(decl, nullptr);
+  ASSERT_EQ(decl->choices.size(), 3u);
+  for (std::string_view choice : decl->choices) {
+    const std::vector<ParamUpdate> update = {{"solver", std::string(choice)}};
+    auto p = sph::apply_param_updates(Params{}, update);
+    ASSERT_TRUE(p.ok()) << choice;
+    EXPECT_EQ(sph::solver_name(p.value().solver), choice);
+    const auto solver = sph::make_solver(p.value().solver);
+    ASSERT_NE(solver, nullptr) << choice;
+    EXPECT_EQ(solver->name(), choice);
+  }
 }
 
 TEST(Params, MassIsDerivedFromDensityAndSpacing) {

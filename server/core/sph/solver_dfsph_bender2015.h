@@ -42,7 +42,7 @@ class SolverDfsphBender2015 final : public Solver {
  public:
   SolverDfsphBender2015();
   ~SolverDfsphBender2015() override;
-  std::string_view name() const override { return "dfsph_bender2015"; }
+  std::string_view name() const override { return solver_name(SolverKind::kDfsphBender2015); }
   SolverStepInfo step(const SolverContext& ctx, ParticleState& state) override;
   void resize(size_t particles) override;
   size_t memory_bytes() const override;

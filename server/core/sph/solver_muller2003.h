@@ -14,7 +14,7 @@ namespace sph {
 
 class SolverMuller2003 final : public Solver {
  public:
-  std::string_view name() const override { return "muller2003"; }
+  std::string_view name() const override { return solver_name(SolverKind::kMuller2003); }
   SolverStepInfo step(const SolverContext& ctx, ParticleState& state) override;
   void resize(size_t particles) override;
   size_t memory_bytes() const override;

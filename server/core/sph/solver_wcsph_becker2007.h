@@ -30,7 +30,7 @@ class SolverWcsphBecker2007 final : public Solver {
  public:
   SolverWcsphBecker2007();
   ~SolverWcsphBecker2007() override;
-  std::string_view name() const override { return "wcsph_becker2007"; }
+  std::string_view name() const override { return solver_name(SolverKind::kWcsphBecker2007); }
   SolverStepInfo step(const SolverContext& ctx, ParticleState& state) override;
   void resize(size_t particles) override;
   size_t memory_bytes() const override;
