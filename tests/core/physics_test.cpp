@@ -11,7 +11,6 @@
 
 namespace {
 
-
 using sph::test::simulation;
 
 // Interior particles of a resting lattice at the scene spacing have density ~rho0, because the
