@@ -14,8 +14,8 @@
 //
 // Issue #5 asks for 2% and for speeds at rest below 1e-3 sqrt(g H) = 2e-3 m/s. Measured
 // (Release, 2 threads, AVX-512), see the printed lines: the gradients are within 0.5% (WCSPH
-// -0.2%, DFSPH -0.4%); the interior pressures sit 20-30 Pa above the load at every depth, so
-// the bins deeper than 3h are within 1.5% and the shallowest (2.5h) are 2.5-2.7% high. The
+// -0.1%, DFSPH -0.4%); the interior pressures sit 20-30 Pa above the load at every depth, so
+// the bins deeper than 3h are within 1.5% and the shallowest (2.5h) are 2.2-2.7% high. The
 // offset belongs to the walls: the Akinci layer squeezes the wall layer of fluid to 0.2-0.35
 // spacings from the wall, where p/load is 1.47 (the layer next to it 0.87, then 1.03, 0.97;
 // 1.00 for WCSPH and 0.98 for DFSPH at least 2h from every wall), and in a 0.1 m tank of 40
@@ -140,9 +140,9 @@ TankResult settled_tank(const std::string& solver, const std::string& params, do
   return r;
 }
 
-// Viscosity 1 Pa s, as for DFSPH below. Measured: gradient -0.2%, bins +0.3..+1.4% down to
-// 3h below the top and +2.5% at 2.5h, p/load 1.47 in the wall layer, speed rms 8.5e-4 m/s,
-// max 9.8e-3 m/s (the top layer). (A 0.1 m tank of 40 layers, spacing 0.01, measured once:
+// Viscosity 1 Pa s, as for DFSPH below. Measured: gradient -0.1%, bins +0.6..+1.4% down to
+// 3h below the top and +2.2% at 2.5h, p/load 1.47 in the wall layer, speed rms 8.2e-4 m/s,
+// max 1.0e-2 m/s (the top layer). (A 0.1 m tank of 40 layers, spacing 0.01, measured once:
 // gradient -0.1%, bins +2..+4.6%: the walls' share grows as the tank narrows.)
 TEST(Hydrostatic, WcsphSettledTank) {
   const TankResult r = settled_tank("wcsph_becker2007", R"("viscosity": 1)");

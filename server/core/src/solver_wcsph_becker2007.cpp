@@ -83,53 +83,63 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
   // and the non-pressure terms of detail::NonPressureTerms (viscosity, gravity; XSPH applied
   // with the velocity update), in one gather.
   const detail::NonPressureTerms np(p, k);
-  detail::for_each_fluid(
-      ctx, n, ps,
-      {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), pr2_.data(),
-       vol_.data()},
-      [&](long i, const Neighborhood& nb) {
-        const float* x = nb.field(0);
-        const float* y = nb.field(1);
-        const float* z = nb.field(2);
-        const float* vx = nb.field(3);
-        const float* vy = nb.field(4);
-        const float* vz = nb.field(5);
-        const float* pr2 = nb.field(6);
-        const float* vol = nb.field(7);
-        const size_t m = nb.padded();
-        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-        const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
-        const float pr2i = pr2_[i];
-        float ax = 0, ay = 0, az = 0, dvx = 0, dvy = 0, dvz = 0;
+  // XSPH is off by default, and its kernel evaluation in this loop cost a fifth of the step
+  // (3.9 against 4.7M particle-steps/s at 101k particles): the loop is compiled both ways.
+  const auto forces = [&]<bool kXsph>() {
+    detail::for_each_fluid(
+        ctx, n, ps,
+        {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), pr2_.data(),
+         vol_.data()},
+        [&](long i, const Neighborhood& nb) {
+          const float* x = nb.field(0);
+          const float* y = nb.field(1);
+          const float* z = nb.field(2);
+          const float* vx = nb.field(3);
+          const float* vy = nb.field(4);
+          const float* vz = nb.field(5);
+          const float* pr2 = nb.field(6);
+          const float* vol = nb.field(7);
+          const size_t m = nb.padded();
+          const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+          const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
+          const float pr2i = pr2_[i];
+          float ax = 0, ay = 0, az = 0, dvx = 0, dvy = 0, dvz = 0;
 #pragma omp simd reduction(+ : ax, ay, az, dvx, dvy, dvz)
-        for (size_t j = 0; j < m; ++j) {
-          const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-          const float r2 = dx * dx + dy * dy + dz * dz;
-          const bool near = r2 < h2 && r2 > 0.0f;
-          const float rr = near ? r2 : 0.25f * h2;
-          const float r = std::sqrt(rr);
-          const float g = k.grad_factor(r);
-          const float wv = k.w(r);
-          const float uvx = vxi - vx[j], uvy = vyi - vy[j], uvz = vzi - vz[j];
-          const float vdotx = uvx * dx + uvy * dy + uvz * dz;
-          const float f =
-              (-mass * (pr2i + pr2[j]) + np.visc_c * vol[j] * vdotx / (rr + np.eps_visc)) * g;
-          const float xs = np.xsph * vol[j] * wv;
-          ax += near ? f * dx : 0.0f;
-          ay += near ? f * dy : 0.0f;
-          az += near ? f * dz : 0.0f;
-          dvx -= near ? xs * uvx : 0.0f;
-          dvy -= near ? xs * uvy : 0.0f;
-          dvz -= near ? xs * uvz : 0.0f;
-        }
-        const float bp = -rho0 * pr2i;
-        s.ax[i] = ax + bp * gbx_[i] + np.gx;
-        s.ay[i] = ay + bp * gby_[i] + np.gy;
-        s.az[i] = az + bp * gbz_[i] + np.gz;
-        dvx_[i] = dvx;
-        dvy_[i] = dvy;
-        dvz_[i] = dvz;
-      });
+          for (size_t j = 0; j < m; ++j) {
+            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            const bool near = r2 < h2 && r2 > 0.0f;
+            const float rr = near ? r2 : 0.25f * h2;
+            const float r = std::sqrt(rr);
+            const float g = k.grad_factor(r);
+            const float uvx = vxi - vx[j], uvy = vyi - vy[j], uvz = vzi - vz[j];
+            const float vdotx = uvx * dx + uvy * dy + uvz * dz;
+            const float f =
+                (-mass * (pr2i + pr2[j]) + np.visc_c * vol[j] * vdotx / (rr + np.eps_visc)) * g;
+            ax += near ? f * dx : 0.0f;
+            ay += near ? f * dy : 0.0f;
+            az += near ? f * dz : 0.0f;
+            if constexpr (kXsph) {
+              const float xs = np.xsph * vol[j] * k.w(r);
+              dvx -= near ? xs * uvx : 0.0f;
+              dvy -= near ? xs * uvy : 0.0f;
+              dvz -= near ? xs * uvz : 0.0f;
+            }
+          }
+          const float bp = -rho0 * pr2i;
+          s.ax[i] = ax + bp * gbx_[i] + np.gx;
+          s.ay[i] = ay + bp * gby_[i] + np.gy;
+          s.az[i] = az + bp * gbz_[i] + np.gz;
+          dvx_[i] = dvx;
+          dvy_[i] = dvy;
+          dvz_[i] = dvz;
+        });
+  };
+  if (np.xsph > 0.0f) {
+    forces.template operator()<true>();
+  } else {
+    forces.template operator()<false>();
+  }
   surface_tension_.add_acceleration(ctx, k, s, vol_.data(), ps);
 
   // Adaptive time step from the current speeds and accelerations.
