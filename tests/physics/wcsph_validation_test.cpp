@@ -1,9 +1,12 @@
-// Validation of the Akinci 2012 boundary and the Becker & Teschner 2007 WCSPH solver (issue
-// #5). Small scenes so the suite stays within a few minutes on two cores in Release.
+// Validation of the boundary particles (Akinci 2012 terms, Adami 2012 wall particles and wall
+// pressure) and the Becker & Teschner 2007 WCSPH solver (issue #5). Small scenes so the suite
+// stays within a few minutes on two cores in Release.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -22,25 +25,49 @@ std::unique_ptr<sph::Simulation> make(const std::string& domain_max, const std::
 
 constexpr const char* kWcsph = R"("solver": "wcsph_becker2007", "particle_spacing": 0.02)";
 
-// The boundary layer is placed so that the seeded lattice next to a flat wall starts at rest
-// density: walls neither push the fluid away nor let it sink in at t = 0.
-TEST(Boundary, SeededLatticeNextToAFlatWallHasRestDensity) {
+// The wall particles continue the fluid's seeding lattice, so a block that fills the domain
+// starts at rest density everywhere: next to flat walls, along edges and in the corners.
+TEST(Boundary, SeededLatticeStartsAtRestDensityAtWallsEdgesAndCorners) {
   auto sim = make("0.24, 0.3, 0.24", "0, 0, 0", "0.24, 0.3, 0.24",
                   std::string(kWcsph) + R"(, "gravity": [0, 0, 0], "time_step": 1e-6)");
   sim->step();
   const auto& p = sim->particles();
-  ASSERT_GT(sim->boundary().size(), 0u);
-  for (size_t b = 0; b < sim->boundary().size(); ++b) ASSERT_GT(sim->boundary().volume()[b], 0);
-  int checked = 0;
+  ASSERT_EQ(p.size(), 12u * 15u * 12u);
+  float lo = 2000, hi = 0;
   for (size_t i = 0; i < p.size(); ++i) {
-    // First layer at the x = 0 wall, away from every other wall (flat-wall region).
-    if (p.x[i] > 0.015 || p.y[i] < 0.05 || p.y[i] > 0.25 || p.z[i] < 0.05 || p.z[i] > 0.19) {
-      continue;
-    }
-    EXPECT_NEAR(p.density[i], 1000.0, 5.0) << "slot " << i;
-    ++checked;
+    lo = std::min(lo, p.density[i]);
+    hi = std::max(hi, p.density[i]);
   }
-  EXPECT_GT(checked, 20);
+  std::printf("[boundary] seeded densities %.3f .. %.3f\n", lo, hi);
+  EXPECT_GT(lo, 999.0f);
+  EXPECT_LT(hi, 1001.0f);
+}
+
+// The samples fill ceil(h / spacing) = 2 layers behind every wall and inside obstacles, their
+// volumes adding up to the solid they stand for: the domain's shell, a box obstacle's outer
+// cells (those inside the domain) and a sphere's shells.
+TEST(Boundary, SampleVolumesAddUpToTheSolid) {
+  const auto total = [](const sph::BoundaryModel& bm) {
+    double v = 0;
+    for (size_t b = 0; b < bm.size(); ++b) v += bm.volume()[b];
+    return v;
+  };
+  const double s = 0.02, l = 2 * s;
+  auto walls = make("0.5, 0.4, 0.2", "0, 0, 0", "0.1, 0.1, 0.1", kWcsph);
+  walls->step();
+  const double shell = (0.5 + 2 * l) * (0.4 + 2 * l) * (0.2 + 2 * l) - 0.5 * 0.4 * 0.2;
+  EXPECT_NEAR(total(walls->boundary()), shell, 1e-6 * shell);
+
+  // A 0.16 m cube (8 cells a side, 2-cell shell) with one face on the floor, and a sphere of
+  // radius 0.05 (shells 0.05-0.03 and 0.03-0.01).
+  auto solids =
+      make("0.5, 0.4, 0.2", "0, 0, 0", "0.1, 0.1, 0.1", kWcsph, 2,
+           R"(, "obstacles": [{"shape": "box", "min": [0.3, 0, 0], "max": [0.46, 0.16, 0.16]},
+                           {"shape": "sphere", "center": [0.15, 0.25, 0.1], "radius": 0.05}])");
+  solids->step();
+  const double cube = std::pow(0.16, 3) - std::pow(0.16 - 2 * l, 3);
+  const double sphere = 4.0 / 3.0 * std::numbers::pi * (std::pow(0.05, 3) - std::pow(0.01, 3));
+  EXPECT_NEAR(total(solids->boundary()) - shell, cube + sphere, 1e-5 * (cube + sphere));
 }
 
 TEST(Boundary, ObstaclesAreParsedAndKeepFluidOut) {

@@ -1,10 +1,19 @@
 // Boundary particles of Akinci, Ihmsen, Akinci, Solenthaler & Teschner 2012, "Versatile
-// Rigid-Fluid Coupling for Incompressible SPH" (ACM TOG 31(4)): one layer of static particles
-// sampled on the domain walls and on the scene's obstacles, each with a volume
-// V_b = 1 / sum_k W_bk (eq. 4, summed over boundary neighbours k, itself included), so that
-// psi_b = rho0 V_b (eq. 5) weights its contribution to fluid density (eq. 6) and pressure
-// force (eq. 10). The particles live apart from the fluid's ParticleState, with their own
-// neighbour grid built once; frames and statistics stay fluid-only.
+// Rigid-Fluid Coupling for Incompressible SPH" (ACM TOG 31(4)): static particles in the domain
+// walls and the scene's obstacles whose volumes V_b weight their contribution to the fluid's
+// density, rho_i += rho0 sum_b V_b W_ib (eq. 6 with psi_b = rho0 V_b, eq. 5), and to its
+// pressure force (eq. 10, plus the wall pressure of boundary_pressure_adami2012.h).
+//
+// Sampled as the wall particles of Adami, Hu & Adams 2012 ("A generalized wall boundary
+// condition for smoothed particle hydrodynamics", J. Comput. Phys. 231, sec. 2.3): layers
+// that fill the kernel support behind each surface, the walls' continuing the fluid's seeding
+// lattice, each sample's V_b the volume of its cell (of its shell on a sphere). A fluid
+// particle then sees the same neighbourhood at a wall as inside the fluid, corners included,
+// so the seeded lattice starts at rest density everywhere. (Akinci's own single layer with
+// V_b = 1 / sum_k W_bk, eq. 4, was measured in the settled tank: it squeezed the layer of fluid
+// next to the walls to 0.2-0.35 spacings from them at 1.47 times the hydrostatic pressure, and
+// that layer kept slipping.) The particles live apart from the fluid's ParticleState, with
+// their own neighbour grid built once; frames and statistics stay fluid-only.
 #pragma once
 
 #include <cstddef>
@@ -20,7 +29,7 @@ namespace sph {
 
 class BoundaryModel {
  public:
-  // Samples walls and obstacles at the given spacing and computes the volumes for kernel
+  // Samples walls and obstacles at the given spacing, ceil(h / spacing) layers deep for kernel
   // support h. Does nothing when the inputs equal those of the last build (the common case:
   // called before every step). Returns true when it rebuilt.
   bool update(const Box& domain, std::span<const Obstacle> obstacles, double spacing, double h,
@@ -41,8 +50,11 @@ class BoundaryModel {
   void enforce(double restitution, ParticleState& state, int threads) const;
 
  private:
-  void sample_box_surface(const Box& b, double spacing);
-  void sample_sphere_surface(const Vec3& c, double r, double spacing);
+  void add_sample(double x, double y, double z, double volume);
+  void sample_box_walls(const Box& b, double spacing, int layers);
+  void sample_box_solid(const Box& b, const Box& domain, double spacing, int layers);
+  void sample_sphere_solid(const Vec3& c, double radius, const Box& domain, double spacing,
+                           int layers);
 
   Box domain_;
   std::vector<Obstacle> obstacles_;

@@ -20,7 +20,7 @@ struct SolverContext {
   const Box& domain;
   const NeighborGrid& grid;  // built over the current positions; arrays already in slot order
   int threads;               // OpenMP threads to use (>= 1)
-  // Static boundary particles of the domain walls and obstacles (Akinci et al. 2012), built
+  // Static boundary particles of the domain walls and obstacles (sph/boundary_akinci2012.h), built
   // by the simulation for solvers whose uses_boundary() is true; nullptr otherwise.
   const BoundaryModel* boundary = nullptr;
 };

@@ -9,20 +9,21 @@
 // max_iterations.
 //
 // Written with volumes V = m / rho0 and the pressure-like k_i = rho0 p_i / rho_i^2 [m^2/s^2],
-// so the pressure acceleration is a_i = -sum_j V_j (k_i + k_j) grad W_ij - sum_b V_b k_i
-// grad W_ib (Akinci et al. 2012 eq. 10 for the boundary); p_i = k_i rho_i^2 / rho0 is stored in
-// state.pressure. Pressures are kept >= 0 (the free surface). Kernel: cubic spline
-// (Monaghan 1992). Viscosity (Morris et al. 1997 Laplacian, XSPH) and surface tension (Akinci
-// et al. 2013) as in the WCSPH solver.
+// so the pressure acceleration is a_i = -sum_j V_j (k_i + k_j) grad W_ij - sum_b V_b (k_i +
+// k_b) grad W_ib (Akinci et al. 2012 eq. 10 for the boundary, with the wall pressure k_b =
+// p_b / rho0 of Adami et al. 2012 eq. 27 extrapolated from the fluid's k in every iteration);
+// p_i = k_i rho_i^2 / rho0 is stored in state.pressure. Pressures are kept >= 0 (the free surface).
+// Kernel: cubic spline (Monaghan 1992). Viscosity (Morris et al. 1997 Laplacian, XSPH) and surface
+// tension (Akinci et al. 2013) as in the WCSPH solver.
 //
 // The density solve follows SPlisHSPlasH's TimeStepDFSPH: the error is clamped at >= 0 (only
 // compression is corrected) and the pressure increments accumulate with omega = 1. Its warm
 // start keeps half the previous pressure where the prediction compresses; here `warm_start`
 // keeps that fraction everywhere (see solve()), and the default is a cold start, measured
 // ~3x quieter at rest than 0.5. Measured (issue #5,
-// tests/physics) with the defaults: ~15x WCSPH's step in a small dam break at a mean density
+// tests/physics) with the defaults: ~16x WCSPH's step in a small dam break at a mean density
 // error below the 0.1% target; a settled 20-layer tank within 1.8e-3 m/s rms of rest, its
-// pressure gradient within 0.5% of rho g (tests/physics/hydrostatic_tank_test.cpp).
+// pressure within 1.7% of rho g d (tests/physics/hydrostatic_tank_test.cpp).
 #pragma once
 
 #include <memory>
@@ -36,7 +37,8 @@ namespace sph {
 
 namespace detail {
 struct PassScratch;
-}
+class WallPressure;
+}  // namespace detail
 
 class SolverDfsphBender2015 final : public Solver {
  public:
@@ -61,14 +63,18 @@ class SolverDfsphBender2015 final : public Solver {
   std::vector<float> dk_;               // this iteration's increment
   std::vector<float> err_;              // per-slot residual (for fixed-block sums)
   std::vector<float> nbr_;              // neighbours within h, self excluded
+  std::vector<float> support_;          // the same plus boundary particles within h
   std::vector<float> vol_;              // m / rho
   std::vector<float> gbx_, gby_, gbz_;  // sum_b V_b grad W_ib
   std::vector<float> dvx_, dvy_, dvz_;  // XSPH increments
   std::vector<float> k_by_id_;          // warm start: k of the last step, by seeding id
   std::vector<float> kvdt_by_id_;       // warm start: kv * dt of the last step, by seeding id
-  bool has_last_pressures_ = false;     // k_by_id_ / kvdt_by_id_ hold the last step's
-  double dt_prev_ = 0;                  // dt of the last step [s]
+  std::vector<float> wall_k_,
+      wall_dk_;                      // V_b k_b applied so far, and its change (by boundary slot)
+  bool has_last_pressures_ = false;  // k_by_id_ / kvdt_by_id_ hold the last step's
+  double dt_prev_ = 0;               // dt of the last step [s]
   std::unique_ptr<detail::PassScratch> scratch_;
+  std::unique_ptr<detail::WallPressure> wall_pressure_;
   SurfaceTensionAkinci2013 surface_tension_;
 };
 

@@ -7,8 +7,9 @@
 //
 // Kernel: cubic spline (Monaghan 1992). Negative pressures are scaled by
 // negative_pressure_scale (default 0: clamped, the free-surface treatment of sec. 3).
-// Boundaries: Akinci et al. 2012 boundary particles (density eq. 6, pressure eq. 10), behind a
-// last-resort clamp. Viscosity: the Laplacian form of Morris et al. 1997 with nu = mu / rho0
+// Boundaries: Akinci et al. 2012 boundary particles (density eq. 6, pressure eq. 10) with the
+// wall pressure of Adami et al. 2012 (eq. 27), behind a last-resort clamp. Viscosity: the Laplacian
+// form of Morris et al. 1997 with nu = mu / rho0
 // (`viscosity`) and XSPH velocity smoothing (Monaghan 1989, `xsph`). Surface tension: Akinci
 // et al. 2013 (`surface_tension`). Symplectic Euler.
 #pragma once
@@ -24,7 +25,8 @@ namespace sph {
 
 namespace detail {
 struct PassScratch;
-}
+class WallPressure;
+}  // namespace detail
 
 class SolverWcsphBecker2007 final : public Solver {
  public:
@@ -43,7 +45,9 @@ class SolverWcsphBecker2007 final : public Solver {
   std::vector<float> nbr_;              // neighbours within h, self excluded
   std::vector<float> gbx_, gby_, gbz_;  // sum_b V_b grad W_ib (boundary gradient)
   std::vector<float> dvx_, dvy_, dvz_;  // XSPH velocity increments
+  std::vector<float> wall_q_;           // V_b p_b / rho0 by boundary slot (wall pressure)
   std::unique_ptr<detail::PassScratch> scratch_;
+  std::unique_ptr<detail::WallPressure> wall_pressure_;
   SurfaceTensionAkinci2013 surface_tension_;
 };
 

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "sph/kernel_cubic_monaghan1992.h"
 #include "sph/solver_muller2003.h"
 
 namespace sph {
@@ -16,37 +15,87 @@ size_t BoundaryModel::memory_bytes() const {
          grid_.memory_bytes();
 }
 
-// A lattice of about `spacing` on every face of the box, edges and corners once.
-void BoundaryModel::sample_box_surface(const Box& b, double spacing) {
+namespace {
+// Cells of about `spacing` along a length: at least one.
+long cells_along(double len, double spacing) {
+  return std::max(1L, std::lround(len / spacing));
+}
+}  // namespace
+
+void BoundaryModel::add_sample(double x, double y, double z, double volume) {
+  x_.push_back(static_cast<float>(x));
+  y_.push_back(static_cast<float>(y));
+  z_.push_back(static_cast<float>(z));
+  volume_.push_back(static_cast<float>(volume));
+}
+
+// The cell centres of a lattice that continues the fluid's seeding lattice (cells of about
+// `spacing`, aligned with the box's corner) for `layers` cells beyond every face of the box.
+void BoundaryModel::sample_box_walls(const Box& b, double spacing, int layers) {
   const Vec3 e = b.size();
-  const auto cells = [spacing](double len) {
-    return std::max(1L, static_cast<long>(std::lround(len / spacing)));
-  };
-  const long nx = cells(e.x), ny = cells(e.y), nz = cells(e.z);
-  for (long k = 0; k <= nz; ++k) {
-    for (long j = 0; j <= ny; ++j) {
-      const bool edge_jk = k == 0 || k == nz || j == 0 || j == ny;
-      // Interior (j, k) rows touch the surface only at i = 0 and i = nx.
-      for (long i = 0; i <= nx; i += edge_jk ? 1 : nx) {
-        x_.push_back(static_cast<float>(b.min.x + e.x * i / nx));
-        y_.push_back(static_cast<float>(b.min.y + e.y * j / ny));
-        z_.push_back(static_cast<float>(b.min.z + e.z * k / nz));
+  const long nx = cells_along(e.x, spacing), ny = cells_along(e.y, spacing),
+             nz = cells_along(e.z, spacing);
+  const double sx = e.x / nx, sy = e.y / ny, sz = e.z / nz;
+  const long l = layers;
+  for (long k = -l; k < nz + l; ++k) {
+    for (long j = -l; j < ny + l; ++j) {
+      const bool inside_jk = k >= 0 && k < nz && j >= 0 && j < ny;
+      for (long i = -l; i < nx + l; ++i) {
+        if (inside_jk && i == 0) i = nx;  // skip the fluid's cells
+        add_sample(b.min.x + (i + 0.5) * sx, b.min.y + (j + 0.5) * sy, b.min.z + (k + 0.5) * sz,
+                   sx * sy * sz);
       }
     }
   }
 }
 
-// Fibonacci lattice: about 4 pi r^2 / spacing^2 evenly spread points.
-void BoundaryModel::sample_sphere_surface(const Vec3& c, double r, double spacing) {
-  const long n = std::max(12L, std::lround(4.0 * std::numbers::pi * r * r / (spacing * spacing)));
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (long i = 0; i < n; ++i) {
-    const double yy = 1.0 - 2.0 * (i + 0.5) / n;
-    const double rr = std::sqrt(std::max(0.0, 1.0 - yy * yy));
-    const double phi = golden * i;
-    x_.push_back(static_cast<float>(c.x + r * rr * std::cos(phi)));
-    y_.push_back(static_cast<float>(c.y + r * yy));
-    z_.push_back(static_cast<float>(c.z + r * rr * std::sin(phi)));
+// The outer `layers` cells of a lattice filling the box (all of it when it is thinner), those
+// inside the domain: the walls' own layers stand in for the rest.
+void BoundaryModel::sample_box_solid(const Box& b, const Box& domain, double spacing, int layers) {
+  const Vec3 e = b.size();
+  const long nx = cells_along(e.x, spacing), ny = cells_along(e.y, spacing),
+             nz = cells_along(e.z, spacing);
+  const double sx = e.x / nx, sy = e.y / ny, sz = e.z / nz;
+  const auto depth = [](long i, long n) { return std::min(i, n - 1 - i); };
+  for (long k = 0; k < nz; ++k) {
+    for (long j = 0; j < ny; ++j) {
+      for (long i = 0; i < nx; ++i) {
+        if (std::min({depth(i, nx), depth(j, ny), depth(k, nz)}) >= layers) continue;
+        const double x = b.min.x + (i + 0.5) * sx, y = b.min.y + (j + 0.5) * sy,
+                     z = b.min.z + (k + 0.5) * sz;
+        if (!domain.contains(x, y, z)) continue;
+        add_sample(x, y, z, sx * sy * sz);
+      }
+    }
+  }
+}
+
+// Shells `spacing` thick inward from the surface, each a Fibonacci lattice of about
+// 4 pi r^2 / spacing^2 points at its mid radius r sharing the shell's volume; a sphere (or
+// core) thinner than a shell is one sample at the centre.
+void BoundaryModel::sample_sphere_solid(const Vec3& c, double radius, const Box& domain,
+                                        double spacing, int layers) {
+  const double pi = std::numbers::pi;
+  const double golden = pi * (3.0 - std::sqrt(5.0));
+  double outer = radius;
+  for (int l = 0; l < layers && outer > 0.0; ++l) {
+    const double inner = std::max(0.0, outer - spacing);
+    const double shell = 4.0 / 3.0 * pi * (outer * outer * outer - inner * inner * inner);
+    const double r = 0.5 * (outer + inner);
+    const long n =
+        inner > 0.0 ? std::max(12L, std::lround(4.0 * pi * r * r / (spacing * spacing))) : 1L;
+    for (long i = 0; i < n; ++i) {
+      double x = c.x, y = c.y, z = c.z;
+      if (n > 1) {
+        const double yy = 1.0 - 2.0 * (i + 0.5) / n;
+        const double rr = std::sqrt(std::max(0.0, 1.0 - yy * yy));
+        x += r * rr * std::cos(golden * i);
+        y += r * yy;
+        z += r * rr * std::sin(golden * i);
+      }
+      if (domain.contains(x, y, z)) add_sample(x, y, z, shell / n);
+    }
+    outer = inner;
   }
 }
 
@@ -64,61 +113,29 @@ bool BoundaryModel::update(const Box& domain, std::span<const Obstacle> obstacle
   x_.clear();
   y_.clear();
   z_.clear();
-  // The samples sit 0.6 spacing inside the solid: a fluid particle of the seeded lattice,
-  // half a spacing from a flat wall, is then 1.1 spacings from the layer and sees
-  // 0.85 rho0 (fluid) + 0.15 rho0 (boundary) = 0.998 rho0 with h = 2 spacings, so the start is
-  // at rest. (A layer on the wall plane would give 1.55 rho0, one half a spacing out 1.064.)
-  const double in = 0.6 * spacing;
-  const Box outer{{domain.min.x - in, domain.min.y - in, domain.min.z - in},
-                  {domain.max.x + in, domain.max.y + in, domain.max.z + in}};
-  sample_box_surface(outer, spacing);
-  Box bounds = outer;
+  volume_.clear();
+  // Layers enough to fill the kernel support of a fluid particle on the wall plane.
+  const int layers = std::max(1, static_cast<int>(std::ceil(h / spacing - 1e-6)));
+  sample_box_walls(domain, spacing, layers);
   for (const Obstacle& o : obstacles) {
     if (o.shape == Obstacle::Shape::kBox) {
-      const Box& b = o.box;
-      const Vec3 e = b.size();
-      // Shrunk likewise where the box is thick enough.
-      const double ix = e.x > 3 * spacing ? in : 0.0, iy = e.y > 3 * spacing ? in : 0.0,
-                   iz = e.z > 3 * spacing ? in : 0.0;
-      sample_box_surface(
-          {{b.min.x + ix, b.min.y + iy, b.min.z + iz}, {b.max.x - ix, b.max.y - iy, b.max.z - iz}},
-          spacing);
+      sample_box_solid(o.box, domain, spacing, layers);
     } else {
-      sample_sphere_surface(o.center, o.radius > 3 * spacing ? o.radius - in : o.radius, spacing);
+      sample_sphere_solid(o.center, o.radius, domain, spacing, layers);
     }
-    bounds.min = {std::min(bounds.min.x, o.box.min.x), std::min(bounds.min.y, o.box.min.y),
-                  std::min(bounds.min.z, o.box.min.z)};
-    bounds.max = {std::max(bounds.max.x, o.box.max.x), std::max(bounds.max.y, o.box.max.y),
-                  std::max(bounds.max.z, o.box.max.z)};
   }
+  const double pad = layers * spacing;
+  const Box bounds{{domain.min.x - pad, domain.min.y - pad, domain.min.z - pad},
+                   {domain.max.x + pad, domain.max.y + pad, domain.max.z + pad}};
   const size_t n = x_.size();
-  // Surface samples fill few cells of the box: allow several cells per particle.
+  // Samples fill few cells of the box: allow several cells per particle.
   grid_.configure(bounds, h, std::max<size_t>(8 * n, size_t{1} << 16));
   grid_.build(x_.data(), y_.data(), z_.data(), n, threads);
   const auto order = grid_.order();
   std::vector<float> tmp(n);
-  for (std::vector<float>* a : {&x_, &y_, &z_}) {
+  for (std::vector<float>* a : {&x_, &y_, &z_, &volume_}) {
     for (size_t k = 0; k < n; ++k) tmp[k] = (*a)[order[k]];
     a->swap(tmp);
-  }
-
-  // Akinci 2012 eq. (4): delta_b = sum_k W_bk over boundary neighbours (self included);
-  // V_b = 1 / delta_b, and eq. (5): psi_b = rho0 V_b.
-  volume_.assign(n, 0.0f);
-  const CubicKernel kernel(h);
-  const long count = static_cast<long>(n);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long b = 0; b < count; ++b) {
-    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
-    const int row_count = grid_.neighbor_rows(grid_.cell_of_slot(b), rows);
-    float delta = 0.0f;
-    for (int r = 0; r < row_count; ++r) {
-      for (uint32_t k = rows[r].begin; k < rows[r].end; ++k) {
-        const float dx = x_[b] - x_[k], dy = y_[b] - y_[k], dz = z_[b] - z_[k];
-        delta += kernel.w(std::sqrt(dx * dx + dy * dy + dz * dz));
-      }
-    }
-    volume_[b] = delta > 0.0f ? 1.0f / delta : 0.0f;
   }
   return true;
 }

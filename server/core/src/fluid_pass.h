@@ -73,7 +73,7 @@ SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, const Part
                                             const BoundaryModel* bm, Neighborhood& nb,
                                             Neighborhood& bb,
                                             std::initializer_list<const float*> fields,
-                                            const Fn& shared) {
+                                            const float* boundary_extra, const Fn& shared) {
   const Fn fn = shared;
   const long count = static_cast<long>(s.size());
 #pragma omp for schedule(static)
@@ -82,7 +82,13 @@ SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, const Part
     if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
     if (bm != nullptr) {
       const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
-      if (bc != bb.cell()) bb.gather(bm->grid(), bc, {bm->x(), bm->y(), bm->z(), bm->volume()});
+      if (bc != bb.cell()) {
+        if (boundary_extra != nullptr) {
+          bb.gather(bm->grid(), bc, {bm->x(), bm->y(), bm->z(), bm->volume(), boundary_extra});
+        } else {
+          bb.gather(bm->grid(), bc, {bm->x(), bm->y(), bm->z(), bm->volume()});
+        }
+      }
     }
     fn(i, nb, bm != nullptr ? bb.size() : 0, bb);
   }
@@ -103,11 +109,13 @@ void for_each_fluid(const SolverContext& ctx, size_t n, PassScratch& ps,
   fluid_slots(ctx, count, ps.fluid[omp_get_thread_num()], fields, fn);
 }
 
-// As for_each_fluid, plus the boundary particles around i (fields x, y, z, V_b) as a second
-// hood; an empty hood (size() == 0) when the solver runs without boundary particles.
+// As for_each_fluid, plus the boundary particles around i (fields x, y, z, V_b, and
+// boundary_extra when given: an array in boundary slot order) as a second hood; an empty hood
+// (size() == 0) when the solver runs without boundary particles.
 template <class Fn>
 void for_each_fluid_and_boundary(const SolverContext& ctx, const ParticleState& s, PassScratch& ps,
-                                 std::initializer_list<const float*> fields, const Fn& fn) {
+                                 std::initializer_list<const float*> fields, const Fn& fn,
+                                 const float* boundary_extra = nullptr) {
   static_assert(std::is_trivially_copyable_v<Fn>,
                 "fn is copied per thread: capture only references or trivially copyable values");
   for (Neighborhood& nb : ps.fluid) nb.invalidate();
@@ -116,7 +124,7 @@ void for_each_fluid_and_boundary(const SolverContext& ctx, const ParticleState& 
       ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
 #pragma omp parallel num_threads(ctx.threads)
   fluid_and_boundary_slots(ctx, s, bm, ps.fluid[omp_get_thread_num()],
-                           ps.boundary[omp_get_thread_num()], fields, fn);
+                           ps.boundary[omp_get_thread_num()], fields, boundary_extra, fn);
 }
 
 // Float constants of the non-pressure terms both adaptive solvers gather: Morris et al. 1997
@@ -140,6 +148,7 @@ struct NonPressureTerms {
 struct BoundarySums {
   float volume_w = 0.0f;
   float gx = 0.0f, gy = 0.0f, gz = 0.0f;
+  int count = 0;  // boundary particles within h
 };
 
 inline BoundarySums boundary_sums(const CubicKernel& k, const Neighborhood& bb, size_t bn, float xi,
@@ -153,12 +162,14 @@ inline BoundarySums boundary_sums(const CubicKernel& k, const Neighborhood& bb, 
   const size_t bm = bb.padded();
   const float h2 = k.h2;
   float sum = 0.0f, gx = 0.0f, gy = 0.0f, gz = 0.0f;
-#pragma omp simd reduction(+ : sum, gx, gy, gz)
+  int count = 0;
+#pragma omp simd reduction(+ : sum, gx, gy, gz, count)
   for (size_t j = 0; j < bm; ++j) {
     const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
     const float r2 = dx * dx + dy * dy + dz * dz;
     const float r = std::sqrt(r2);
     const bool near = r2 < h2;
+    count += near ? 1 : 0;
     sum += bv[j] * k.w(r);
     const float g = bv[j] * k.grad_factor(r);
     gx += near ? g * dx : 0.0f;
@@ -169,6 +180,39 @@ inline BoundarySums boundary_sums(const CubicKernel& k, const Neighborhood& bb, 
   out.gx = gx;
   out.gy = gy;
   out.gz = gz;
+  out.count = count;
+  return out;
+}
+
+// sum_b q_b grad W_ib around (xi, yi, zi), q_b the hood's boundary_extra field (field 4).
+struct Gradient {
+  float x = 0.0f, y = 0.0f, z = 0.0f;
+};
+
+inline Gradient boundary_field_gradient(const CubicKernel& k, const Neighborhood& bb, size_t bn,
+                                        float xi, float yi, float zi) {
+  Gradient out;
+  if (bn == 0) return out;
+  const float* bx = bb.field(0);
+  const float* by = bb.field(1);
+  const float* bz = bb.field(2);
+  const float* bq = bb.field(4);
+  const size_t bm = bb.padded();
+  const float h2 = k.h2;
+  float gx = 0.0f, gy = 0.0f, gz = 0.0f;
+#pragma omp simd reduction(+ : gx, gy, gz)
+  for (size_t j = 0; j < bm; ++j) {
+    const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
+    const float r2 = dx * dx + dy * dy + dz * dz;
+    const float g = bq[j] * k.grad_factor(std::sqrt(r2));
+    const bool near = r2 < h2;
+    gx += near ? g * dx : 0.0f;
+    gy += near ? g * dy : 0.0f;
+    gz += near ? g * dz : 0.0f;
+  }
+  out.x = gx;
+  out.y = gy;
+  out.z = gz;
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boundary_pressure_adami2012.h"
 #include "fluid_pass.h"
 #include "sph/kernel_cubic_monaghan1992.h"
 
@@ -11,15 +12,21 @@ namespace sph {
 namespace {
 // Bender & Koschier 2017 sec. 4: at least two density iterations; particles with fewer
 // neighbours than this (free surface, deficient kernel support) take no divergence solve.
+// Boundary particles count, as in SPlisHSPlasH: counting only fluid ones also left out the
+// layers next to the walls (about 19 fluid neighbours there): the settled tank of
+// tests/physics moved at 4.4e-3 m/s rms that way, 1.7e-3 this way (a 0.18 m tank: 1.9e-3,
+// 1.85e-3).
 constexpr int kMinDensityIterations = 2;
 constexpr float kMinNeighborsForDivergence = 20.0f;
 }  // namespace
 
-SolverDfsphBender2015::SolverDfsphBender2015() : scratch_(new detail::PassScratch) {}
+SolverDfsphBender2015::SolverDfsphBender2015()
+    : scratch_(new detail::PassScratch), wall_pressure_(new detail::WallPressure) {}
 SolverDfsphBender2015::~SolverDfsphBender2015() = default;
 
-#define SPH_DFSPH_ARRAYS \
-  &alpha_, &rho_hat_, &k_, &kv_, &dk_, &err_, &nbr_, &vol_, &gbx_, &gby_, &gbz_, &dvx_, &dvy_, &dvz_
+#define SPH_DFSPH_ARRAYS                                                                           \
+  &alpha_, &rho_hat_, &k_, &kv_, &dk_, &err_, &nbr_, &support_, &vol_, &gbx_, &gby_, &gbz_, &dvx_, \
+      &dvy_, &dvz_
 
 void SolverDfsphBender2015::resize(size_t n) {
   for (auto* a : {SPH_DFSPH_ARRAYS}) a->resize(n);
@@ -31,8 +38,11 @@ void SolverDfsphBender2015::resize(size_t n) {
 }
 
 size_t SolverDfsphBender2015::memory_bytes() const {
-  size_t b = scratch_->memory_bytes() + surface_tension_.memory_bytes();
-  for (auto* a : {SPH_DFSPH_ARRAYS, &k_by_id_, &kvdt_by_id_}) b += a->capacity() * sizeof(float);
+  size_t b =
+      scratch_->memory_bytes() + wall_pressure_->memory_bytes() + surface_tension_.memory_bytes();
+  for (auto* a : {SPH_DFSPH_ARRAYS, &k_by_id_, &kvdt_by_id_, &wall_k_, &wall_dk_}) {
+    b += a->capacity() * sizeof(float);
+  }
   return b;
 }
 #undef SPH_DFSPH_ARRAYS
@@ -56,39 +66,62 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   // pressures diverged with omega = 1.
   constexpr float omega = 1.0f;
 
-  // Velocity update by the pressure increments dk: 2017 eq. (13)/(16),
-  // v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib).
-  const auto apply = [&]() {
-    detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
-                           [&](long i, const Neighborhood& nb) {
-                             const float* x = nb.field(0);
-                             const float* y = nb.field(1);
-                             const float* z = nb.field(2);
-                             const float* dk = nb.field(3);
-                             const size_t m = nb.padded();
-                             const float xi = s.x[i], yi = s.y[i], zi = s.z[i], dki = dk_[i];
-                             float ax = 0, ay = 0, az = 0;
+  // The walls' pressure (Adami 2012 eq. 27, in the units of k: p_b / rho0): the fluid's k
+  // around each boundary particle, plus the hydrostatic head for the density solve (the
+  // divergence solve corrects velocities, which the head does not act on). It is not linear
+  // in k (clamped at 0), so each update applies its change since the last: wall_k_ holds
+  // V_b k_b as applied so far in this solve, wall_dk_ the change.
+  const bool walls = ctx.boundary != nullptr && ctx.boundary->size() > 0;
+  const float hydro = density ? 1.0f / static_cast<float>(ctx.params.rest_density) : 0.0f;
+  if (walls) wall_k_.assign(ctx.boundary->size(), 0.0f);
+
+  // Velocity update by the pressure increments dk (total the pressures after them): 2017
+  // eq. (13)/(16), v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib),
+  // plus the walls' change, dt sum_b V_b dk_b grad W_ib.
+  const auto apply = [&](const std::vector<float>& total) {
+    if (walls) {
+      wall_pressure_->extrapolate_with_weights(ctx, total.data(), hydro, 1.0f, wall_dk_);
+      const long nb = static_cast<long>(wall_dk_.size());
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+      for (long b = 0; b < nb; ++b) {
+        const float now = wall_dk_[b];
+        wall_dk_[b] = now - wall_k_[b];
+        wall_k_[b] = now;
+      }
+    }
+    detail::for_each_fluid_and_boundary(
+        ctx, s, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
+        [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
+          const float* x = nb.field(0);
+          const float* y = nb.field(1);
+          const float* z = nb.field(2);
+          const float* dk = nb.field(3);
+          const size_t m = nb.padded();
+          const float xi = s.x[i], yi = s.y[i], zi = s.z[i], dki = dk_[i];
+          float ax = 0, ay = 0, az = 0;
 #pragma omp simd reduction(+ : ax, ay, az)
-                             for (size_t j = 0; j < m; ++j) {
-                               const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-                               const float r2 = dx * dx + dy * dy + dz * dz;
-                               const bool near = r2 < h2;
-                               const float f = vol0 * (dki + dk[j]) * k.grad_factor(std::sqrt(r2));
-                               ax += near ? f * dx : 0.0f;
-                               ay += near ? f * dy : 0.0f;
-                               az += near ? f * dz : 0.0f;
-                             }
-                             s.vx[i] -= dt * (ax + dki * gbx_[i]);
-                             s.vy[i] -= dt * (ay + dki * gby_[i]);
-                             s.vz[i] -= dt * (az + dki * gbz_[i]);
-                           });
+          for (size_t j = 0; j < m; ++j) {
+            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            const bool near = r2 < h2;
+            const float f = vol0 * (dki + dk[j]) * k.grad_factor(std::sqrt(r2));
+            ax += near ? f * dx : 0.0f;
+            ay += near ? f * dy : 0.0f;
+            az += near ? f * dz : 0.0f;
+          }
+          const detail::Gradient wall = detail::boundary_field_gradient(k, bb, bn, xi, yi, zi);
+          s.vx[i] -= dt * (ax + dki * gbx_[i] + wall.x);
+          s.vy[i] -= dt * (ay + dki * gby_[i] + wall.y);
+          s.vz[i] -= dt * (az + dki * gbz_[i] + wall.z);
+        },
+        walls ? wall_dk_.data() : nullptr);
   };
 
   // kk starts as step() left it: zero, or the warm start, which is applied first.
   if (ctx.params.warm_start > 0) {
 #pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
     for (long i = 0; i < count; ++i) dk_[i] = kk[i];
-    apply();
+    apply(kk);
   }
   int iterations = 0;
   for (int it = 0;; ++it) {
@@ -121,7 +154,7 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
           if (density) {
             e = rho_hat_[i] + dt * div - 1.0f;
           } else {
-            e = nbr_[i] < kMinNeighborsForDivergence ? 0.0f : div;
+            e = support_[i] < kMinNeighborsForDivergence ? 0.0f : div;
           }
           e = std::max(e, 0.0f);
           dk_[i] = omega * e * alpha_[i] * gain;
@@ -132,9 +165,9 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
         it >= static_cast<int>(ctx.params.max_iterations)) {
       break;
     }
-    apply();
 #pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
     for (long i = 0; i < count; ++i) kk[i] += dk_[i];
+    apply(kk);
     ++iterations;
   }
   return iterations;
@@ -194,11 +227,15 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
         alpha_[i] = denom > 1e-6f * k.inv_h * k.inv_h ? 1.0f / denom : 0.0f;
         err_[i] = std::max(rho_hat - 1.0f, 0.0f);
         nbr_[i] = static_cast<float>(cnt - 1);
+        support_[i] = static_cast<float>(cnt - 1 + bs.count);
       });
   SolverStepInfo info;
   const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
   info.avg_neighbors = detail::fixed_block_sum(nbr_.data(), n, ctx.threads, ps.partial) * inv_n;
   info.avg_compression = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
+  // The walls' neighbours and weights, for every extrapolation of both solves.
+  if (ctx.boundary != nullptr && ctx.boundary->size() > 0)
+    wall_pressure_->prepare(ctx, s, &ps.fluid);
 
   // Starting pressures. Warm start (2017 sec. 4.3): warm_start (<= 0.5) times the last step's
   // pressures, by seeding id (the slots were re-sorted since). Unlike SPlisHSPlasH, which keeps
@@ -216,7 +253,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
     const uint32_t id = s.id[i];
     const bool known = from_last && id < n;
     k_[i] = known ? k_by_id_[id] * warm_start : 0.0f;
-    kv_[i] = known && nbr_[i] >= kMinNeighborsForDivergence
+    kv_[i] = known && support_[i] >= kMinNeighborsForDivergence
                  ? kvdt_by_id_[id] / dt_guess * warm_start
                  : 0.0f;
   }

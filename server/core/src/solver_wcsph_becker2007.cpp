@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boundary_pressure_adami2012.h"
 #include "fluid_pass.h"
 #include "sph/kernel_cubic_monaghan1992.h"
 
 namespace sph {
 
-SolverWcsphBecker2007::SolverWcsphBecker2007() : scratch_(new detail::PassScratch) {}
+SolverWcsphBecker2007::SolverWcsphBecker2007()
+    : scratch_(new detail::PassScratch), wall_pressure_(new detail::WallPressure) {}
 SolverWcsphBecker2007::~SolverWcsphBecker2007() = default;
 
 void SolverWcsphBecker2007::resize(size_t n) {
@@ -18,11 +20,12 @@ void SolverWcsphBecker2007::resize(size_t n) {
 }
 
 size_t SolverWcsphBecker2007::memory_bytes() const {
-  size_t b = scratch_->memory_bytes() + surface_tension_.memory_bytes();
+  size_t b =
+      scratch_->memory_bytes() + wall_pressure_->memory_bytes() + surface_tension_.memory_bytes();
   for (auto* a : {&pr2_, &vol_, &err_, &nbr_, &gbx_, &gby_, &gbz_, &dvx_, &dvy_, &dvz_}) {
     b += a->capacity() * sizeof(float);
   }
-  return b;
+  return b + wall_q_.capacity() * sizeof(float);
 }
 
 SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleState& s) {
@@ -79,18 +82,25 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
         nbr_[i] = static_cast<float>(cnt - 1);
       });
 
-  // Forces: eq. (6) pressure, Akinci 2012 eq. (10) boundary pressure -psi_b p_i/rho_i^2 grad W,
-  // and the non-pressure terms of detail::NonPressureTerms (viscosity, gravity; XSPH applied
-  // with the velocity update), in one gather.
+  // The walls' pressure, Adami 2012 eq. (27), as wall_q_b = V_b p_b / rho0.
+  const bool walls = ctx.boundary != nullptr && ctx.boundary->size() > 0;
+  if (walls) {
+    wall_pressure_->prepare(ctx, s);
+    wall_pressure_->extrapolate(ctx, s, s.pressure.data(), 1.0f, inv_rho0, ps.fluid, wall_q_);
+  }
+
+  // Forces: eq. (6) pressure; the boundary's, -psi_b (p_i/rho_i^2 + p_b/rho0^2) grad W (Akinci
+  // 2012 eq. 10 and the wall pressure); and the non-pressure terms of detail::NonPressureTerms
+  // (viscosity, gravity; XSPH applied with the velocity update), in one gather.
   const detail::NonPressureTerms np(p, k);
   // XSPH is off by default, and its kernel evaluation in this loop cost a fifth of the step
   // (3.9 against 4.7M particle-steps/s at 101k particles): the loop is compiled both ways.
   const auto forces = [&]<bool kXsph>() {
-    detail::for_each_fluid(
-        ctx, n, ps,
+    detail::for_each_fluid_and_boundary(
+        ctx, s, ps,
         {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), pr2_.data(),
          vol_.data()},
-        [&](long i, const Neighborhood& nb) {
+        [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
           const float* x = nb.field(0);
           const float* y = nb.field(1);
           const float* z = nb.field(2);
@@ -127,13 +137,15 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
             }
           }
           const float bp = -rho0 * pr2i;
-          s.ax[i] = ax + bp * gbx_[i] + np.gx;
-          s.ay[i] = ay + bp * gby_[i] + np.gy;
-          s.az[i] = az + bp * gbz_[i] + np.gz;
+          const detail::Gradient wall = detail::boundary_field_gradient(k, bb, bn, xi, yi, zi);
+          s.ax[i] = ax + bp * gbx_[i] - wall.x + np.gx;
+          s.ay[i] = ay + bp * gby_[i] - wall.y + np.gy;
+          s.az[i] = az + bp * gbz_[i] - wall.z + np.gz;
           dvx_[i] = dvx;
           dvy_[i] = dvy;
           dvz_[i] = dvz;
-        });
+        },
+        walls ? wall_q_.data() : nullptr);
   };
   if (np.xsph > 0.0f) {
     forces.template operator()<true>();

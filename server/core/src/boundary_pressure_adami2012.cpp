@@ -1,0 +1,187 @@
+#include "boundary_pressure_adami2012.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sph/boundary_akinci2012.h"
+#include "sph/kernel_cubic_monaghan1992.h"
+
+namespace sph::detail {
+
+void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s,
+                           std::vector<Neighborhood>* hoods) {
+  const BoundaryModel& bm = *ctx.boundary;
+  const NeighborGrid& grid = ctx.grid;
+  const long count = static_cast<long>(bm.size());
+  cell_.resize(bm.size());
+#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+  for (long b = 0; b < count; ++b) {
+    const uint32_t c = grid.cell_of(bm.x()[b], bm.y()[b], bm.z()[b]);
+    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
+    cell_[b] = grid.neighbor_rows(c, rows) > 0 ? c : UINT32_MAX;
+  }
+  // Counting sort by cell (stable: within a cell, boundary slot order).
+  start_.assign(grid.cell_count() + 1, 0u);
+  for (long b = 0; b < count; ++b) {
+    if (cell_[b] != UINT32_MAX) ++start_[cell_[b] + 1];
+  }
+  for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  active_.resize(start_.back());
+  for (long b = 0; b < count; ++b) {
+    if (cell_[b] != UINT32_MAX) active_[start_[cell_[b]]++] = static_cast<uint32_t>(b);
+  }
+  if (hoods != nullptr) keep_weights(ctx, s, *hoods);
+}
+
+// Each thread collects the pairs of its contiguous share of active_ (a static schedule), and
+// the shares are joined in thread order: the same lists for any thread count. The weights are
+// computed over a gathered hood (vectorised); the slot of hood entry j is the j-th slot of
+// the cell's neighbour rows, the order gather() copies them in.
+void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s,
+                                std::vector<Neighborhood>& hoods) {
+  const BoundaryModel& bm = *ctx.boundary;
+  const CubicKernel k(ctx.params.smoothing_length());
+  const float gx = static_cast<float>(ctx.params.gravity.x);
+  const float gy = static_cast<float>(ctx.params.gravity.y);
+  const float gz = static_cast<float>(ctx.params.gravity.z);
+  const long count = static_cast<long>(active_.size());
+  head_.resize(active_.size());
+  thread_pairs_.resize(static_cast<size_t>(ctx.threads));
+  thread_counts_.resize(static_cast<size_t>(ctx.threads));
+  thread_w_.resize(static_cast<size_t>(ctx.threads));
+  for (Neighborhood& hood : hoods) hood.invalidate();
+#pragma omp parallel num_threads(ctx.threads)
+  {
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    Neighborhood& hood = hoods[t];
+    std::vector<Pair>& out = thread_pairs_[t];
+    std::vector<uint32_t>& counts = thread_counts_[t];
+    std::vector<float>& wj = thread_w_[t];
+    out.clear();
+    counts.clear();
+    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
+    int row_count = 0;
+#pragma omp for schedule(static)
+    for (long a = 0; a < count; ++a) {
+      const uint32_t b = active_[a];
+      const uint32_t cell = cell_[b];
+      if (cell != hood.cell()) {
+        hood.gather(ctx.grid, cell, {s.x.data(), s.y.data(), s.z.data(), s.density.data()});
+        row_count = ctx.grid.neighbor_rows(cell, rows);
+      }
+      const float bx = bm.x()[b], by = bm.y()[b], bz = bm.z()[b];
+      const float* x = hood.field(0);
+      const float* y = hood.field(1);
+      const float* z = hood.field(2);
+      const float* rho = hood.field(3);
+      const size_t m = hood.padded();
+      if (wj.size() < m) wj.resize(m);
+      float* w = wj.data();
+      float sw = 0.0f, sh = 0.0f;
+#pragma omp simd reduction(+ : sw, sh)
+      for (size_t j = 0; j < m; ++j) {
+        const float dx = bx - x[j], dy = by - y[j], dz = bz - z[j];
+        const float wv = k.w(std::sqrt(dx * dx + dy * dy + dz * dz));
+        w[j] = wv;
+        sw += wv;
+        sh += rho[j] * (gx * dx + gy * dy + gz * dz) * wv;
+      }
+      const float inv = sw > 0.0f ? 1.0f / sw : 0.0f;
+      const size_t first = out.size();
+      size_t j = 0;
+      for (int r = 0; r < row_count; ++r) {
+        for (uint32_t f = rows[r].begin; f < rows[r].end; ++f, ++j) {
+          if (w[j] > 0.0f) out.push_back({f, w[j] * inv});
+        }
+      }
+      head_[a] = sh * inv;
+      counts.push_back(static_cast<uint32_t>(out.size() - first));
+    }
+  }
+  for (Neighborhood& hood : hoods) hood.invalidate();
+  pair_start_.resize(active_.size() + 1);
+  pairs_.clear();
+  size_t a = 0;
+  pair_start_[0] = 0;
+  for (size_t t = 0; t < thread_pairs_.size(); ++t) {
+    pairs_.insert(pairs_.end(), thread_pairs_[t].begin(), thread_pairs_[t].end());
+    for (const uint32_t c : thread_counts_[t]) {
+      pair_start_[a + 1] = pair_start_[a] + c;
+      ++a;
+    }
+  }
+}
+
+void WallPressure::extrapolate_with_weights(const SolverContext& ctx, const float* v, float hydro,
+                                            float scale, std::vector<float>& q) const {
+  const BoundaryModel& bm = *ctx.boundary;
+  q.assign(bm.size(), 0.0f);
+  const long count = static_cast<long>(active_.size());
+#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+  for (long a = 0; a < count; ++a) {
+    const uint32_t b = active_[a];
+    float sum = 0.0f;
+    for (uint32_t e = pair_start_[a]; e < pair_start_[a + 1]; ++e)
+      sum += pairs_[e].w * v[pairs_[e].slot];
+    const float value = sum + hydro * head_[a];
+    q[b] =
+        pair_start_[a + 1] > pair_start_[a] ? scale * std::max(0.0f, value) * bm.volume()[b] : 0.0f;
+  }
+}
+
+void WallPressure::extrapolate(const SolverContext& ctx, const ParticleState& s, const float* v,
+                               float hydro, float scale, std::vector<Neighborhood>& hoods,
+                               std::vector<float>& q) const {
+  const BoundaryModel& bm = *ctx.boundary;
+  q.assign(bm.size(), 0.0f);
+  const CubicKernel k(ctx.params.smoothing_length());
+  const float gx = hydro * static_cast<float>(ctx.params.gravity.x);
+  const float gy = hydro * static_cast<float>(ctx.params.gravity.y);
+  const float gz = hydro * static_cast<float>(ctx.params.gravity.z);
+  for (Neighborhood& hood : hoods) hood.invalidate();
+  const long count = static_cast<long>(active_.size());
+#pragma omp parallel num_threads(ctx.threads)
+  {
+    Neighborhood& hood = hoods[static_cast<size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (long a = 0; a < count; ++a) {
+      const uint32_t b = active_[a];
+      const uint32_t cell = cell_[b];
+      if (cell != hood.cell()) {
+        hood.gather(ctx.grid, cell, {s.x.data(), s.y.data(), s.z.data(), v, s.density.data()});
+      }
+      const float bx = bm.x()[b], by = bm.y()[b], bz = bm.z()[b];
+      const float* x = hood.field(0);
+      const float* y = hood.field(1);
+      const float* z = hood.field(2);
+      const float* val = hood.field(3);
+      const float* rho = hood.field(4);
+      const size_t m = hood.padded();
+      float sw = 0.0f, svw = 0.0f;
+#pragma omp simd reduction(+ : sw, svw)
+      for (size_t j = 0; j < m; ++j) {
+        const float dx = bx - x[j], dy = by - y[j], dz = bz - z[j];
+        const float w = k.w(std::sqrt(dx * dx + dy * dy + dz * dz));
+        sw += w;
+        svw += (val[j] + rho[j] * (gx * dx + gy * dy + gz * dz)) * w;
+      }
+      q[b] = sw > 0.0f ? scale * std::max(0.0f, svw / sw) * bm.volume()[b] : 0.0f;
+    }
+  }
+  for (Neighborhood& hood : hoods) hood.invalidate();
+}
+
+size_t WallPressure::memory_bytes() const {
+  size_t bytes =
+      (cell_.capacity() + start_.capacity() + active_.capacity() + pair_start_.capacity()) *
+          sizeof(uint32_t) +
+      pairs_.capacity() * sizeof(Pair) + head_.capacity() * sizeof(float);
+  for (const auto& v : thread_pairs_) bytes += v.capacity() * sizeof(Pair);
+  for (const auto& v : thread_counts_) bytes += v.capacity() * sizeof(uint32_t);
+  for (const auto& v : thread_w_) bytes += v.capacity() * sizeof(float);
+  return bytes;
+}
+
+}  // namespace sph::detail
