@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "sph/boundary_akinci2012.h"
@@ -13,14 +14,33 @@ namespace sph::detail {
 void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s,
                            std::vector<Neighborhood>* hoods) {
   const BoundaryModel& bm = *ctx.boundary;
+  const NeighborGrid& bgrid = bm.grid();
   const NeighborGrid& grid = ctx.grid;
+  // The boundary particles a fluid particle can reach are those in the 27 boundary cells
+  // around the fluid's: mark the boundary cells that hold fluid, then their neighbourhoods.
+  // (Asking the fluid grid about every boundary particle cost a fifth of a WCSPH step in a
+  // thin slab, where most of them are far from any fluid.)
+  fluid_cells_.assign(bgrid.cell_count(), 0);
+  const long fluid = static_cast<long>(s.size());
+#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+  for (long i = 0; i < fluid; ++i) {
+    std::atomic_ref<uint8_t>(fluid_cells_[bgrid.cell_of(s.x[i], s.y[i], s.z[i])])
+        .store(1, std::memory_order_relaxed);
+  }
+  reach_.assign(bm.size(), 0);
+  for (size_t c = 0; c < fluid_cells_.size(); ++c) {
+    if (fluid_cells_[c] == 0) continue;
+    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
+    const int row_count = bgrid.neighbor_rows(static_cast<uint32_t>(c), rows);
+    for (int r = 0; r < row_count; ++r) {
+      std::fill(reach_.begin() + rows[r].begin, reach_.begin() + rows[r].end, uint8_t{1});
+    }
+  }
   const long count = static_cast<long>(bm.size());
   cell_.resize(bm.size());
 #pragma omp parallel for num_threads(ctx.threads) schedule(static)
   for (long b = 0; b < count; ++b) {
-    const uint32_t c = grid.cell_of(bm.x()[b], bm.y()[b], bm.z()[b]);
-    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
-    cell_[b] = grid.neighbor_rows(c, rows) > 0 ? c : UINT32_MAX;
+    cell_[b] = reach_[b] != 0 ? grid.cell_of(bm.x()[b], bm.y()[b], bm.z()[b]) : UINT32_MAX;
   }
   // Counting sort by cell (stable: within a cell, boundary slot order).
   start_.assign(grid.cell_count() + 1, 0u);

@@ -51,9 +51,11 @@ class WallPressure {
   void keep_weights(const SolverContext& ctx, const ParticleState& s,
                     std::vector<Neighborhood>& hoods);
 
-  std::vector<uint32_t> cell_;    // fluid cell of each boundary particle, UINT32_MAX if idle
-  std::vector<uint32_t> start_;   // counting-sort offsets by fluid cell
-  std::vector<uint32_t> active_;  // boundary slots near fluid, by fluid cell
+  std::vector<uint8_t> fluid_cells_;  // boundary-grid cells that hold fluid
+  std::vector<uint8_t> reach_;        // boundary particles around those
+  std::vector<uint32_t> cell_;        // fluid cell of each boundary particle, UINT32_MAX if idle
+  std::vector<uint32_t> start_;       // counting-sort offsets by fluid cell
+  std::vector<uint32_t> active_;      // boundary slots near fluid, by fluid cell
   // With weights, per active particle a: its pairs [pair_start_[a], pair_start_[a + 1]) of
   // fluid slot and W_bf / sum_f W_bf, and head_[a] = g . sum_f rho_f (x_b - x_f) W_bf /
   // sum_f W_bf.
