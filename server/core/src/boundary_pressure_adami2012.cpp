@@ -71,6 +71,10 @@ void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s
   thread_pairs_.resize(static_cast<size_t>(ctx.threads));
   thread_counts_.resize(static_cast<size_t>(ctx.threads));
   thread_w_.resize(static_cast<size_t>(ctx.threads));
+  // Cleared here, not by their threads: a smaller team than asked for must not leave stale
+  // pairs behind.
+  for (auto& v : thread_pairs_) v.clear();
+  for (auto& v : thread_counts_) v.clear();
   for (Neighborhood& hood : hoods) hood.invalidate();
 #pragma omp parallel num_threads(ctx.threads)
   {
@@ -79,8 +83,6 @@ void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s
     std::vector<Pair>& out = thread_pairs_[t];
     std::vector<uint32_t>& counts = thread_counts_[t];
     std::vector<float>& wj = thread_w_[t];
-    out.clear();
-    counts.clear();
     NeighborGrid::Range rows[NeighborGrid::kMaxRows];
     int row_count = 0;
 #pragma omp for schedule(static)
