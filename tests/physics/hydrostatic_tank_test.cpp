@@ -12,12 +12,13 @@
 //
 // Issue #5 asks for 2% and for speeds at rest below 1e-3 sqrt(g H) = 2e-3 m/s. Measured
 // (Release, 2 threads, AVX-512), see the printed lines: WCSPH bins within 0.6%, gradient
-// -0.1%; DFSPH bins within 1.7%, gradient +2.0%; the wall layer at 1.00 of its load in both.
+// -0.1%; DFSPH bins within 1.3%, gradient +0.3%; the wall layer at 1.00 of its load in both.
 // (With Akinci's single boundary layer and p_i alone in its force the wall layer sat at 1.47
 // of its load, squeezed to 0.2-0.35 spacings from the wall, and the interior 20-30 Pa above
-// it: the shallowest bins were 2.2-2.7% high.) The rms speeds at rest meet the bound (WCSPH
-// 7.7e-4, DFSPH 1.8e-3 m/s); single particles do not: they keep wandering at 6-8e-3 m/s,
-// near the free surface (WCSPH) or the bottom (DFSPH) (measured, not a test). The
+// it: the shallowest bins were 2.2-2.7% high.) WCSPH's rms speed at rest meets the bound
+// (7.7e-4 m/s), DFSPH's sits at it (1.7-2.2e-3 m/s over summation orders); single particles
+// do not: they keep wandering at 6e-3 (WCSPH, near the free surface) and 8e-3-1.5e-2 m/s
+// (DFSPH, near the bottom) (measured, not a test). The
 // speed bounds below guard against regressions with room for other summation orders (an AVX2
 // build settles differently).
 #include <gtest/gtest.h>
@@ -150,8 +151,9 @@ TEST(Hydrostatic, WcsphSettledTank) {
 }
 
 // Default DFSPH settings (0.1% targets, cold start) with a 5 ms step cap. Measured: bins
-// +1.2..+1.7%, gradient +2.0%, wall layer 1.004, speed rms 1.8e-3 m/s, max 7.6e-3 m/s. (Its
-// figures move with the summation order: one order measured bins -1.3..+1.0%, max 1.3e-2.)
+// +0.5..+1.3%, gradient +0.3%, wall layer 1.003, speed rms 2.2e-3 m/s, max 1.5e-2 m/s. (Its
+// figures move with the summation order: other orders measured bins -1.3..+1.7%, gradient
+// up to +2.0%, rms 1.7-1.8e-3 m/s, max 7.6e-3-1.3e-2 m/s.)
 TEST(Hydrostatic, DfsphSettledTank) {
   const TankResult r = settled_tank("dfsph_bender2015", R"("viscosity": 1, "time_step": 5e-3)");
   EXPECT_GT(r.interior, 300);

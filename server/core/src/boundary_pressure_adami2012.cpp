@@ -11,8 +11,7 @@
 
 namespace sph::detail {
 
-void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s,
-                           std::vector<Neighborhood>* hoods) {
+void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s, PassScratch* scratch) {
   const BoundaryModel& bm = *ctx.boundary;
   const NeighborGrid& bgrid = bm.grid();
   const NeighborGrid& grid = ctx.grid;
@@ -52,7 +51,10 @@ void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s,
   for (long b = 0; b < count; ++b) {
     if (cell_[b] != UINT32_MAX) active_[start_[cell_[b]]++] = static_cast<uint32_t>(b);
   }
-  if (hoods != nullptr) keep_weights(ctx, s, *hoods);
+  if (scratch != nullptr) {
+    keep_weights(ctx, s, scratch->fluid);
+    keep_gradients(ctx, s, scratch->boundary);
+  }
 }
 
 // Each thread collects the pairs of its contiguous share of active_ (a static schedule), and
@@ -136,6 +138,61 @@ void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s
   }
 }
 
+// As keep_weights, from the fluid's side: each thread keeps the pairs of its contiguous share
+// of the fluid slots, joined in thread order.
+void WallPressure::keep_gradients(const SolverContext& ctx, const ParticleState& s,
+                                  std::vector<Neighborhood>& hoods) {
+  const BoundaryModel& bm = *ctx.boundary;
+  const NeighborGrid& bgrid = bm.grid();
+  const CubicKernel k(ctx.params.smoothing_length());
+  const float h2 = k.h2;
+  const long count = static_cast<long>(s.size());
+  grad_start_.resize(s.size() + 1);
+  thread_grads_.resize(static_cast<size_t>(ctx.threads));
+  for (auto& v : thread_grads_) v.clear();
+  for (Neighborhood& hood : hoods) hood.invalidate();
+#pragma omp parallel num_threads(ctx.threads)
+  {
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    Neighborhood& hood = hoods[t];
+    std::vector<GradPair>& out = thread_grads_[t];
+    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
+    int row_count = 0;
+#pragma omp for schedule(static)
+    for (long i = 0; i < count; ++i) {
+      const uint32_t cell = bgrid.cell_of(s.x[i], s.y[i], s.z[i]);
+      if (cell != hood.cell()) {
+        hood.gather(bgrid, cell, {bm.x(), bm.y(), bm.z()});
+        row_count = bgrid.neighbor_rows(cell, rows);
+      }
+      const uint32_t first = static_cast<uint32_t>(out.size());
+      if (hood.size() > 0) {
+        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+        const float* bx = hood.field(0);
+        const float* by = hood.field(1);
+        const float* bz = hood.field(2);
+        size_t j = 0;
+        for (int r = 0; r < row_count; ++r) {
+          for (uint32_t b = rows[r].begin; b < rows[r].end; ++b, ++j) {
+            const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
+            const float r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2)) continue;
+            const float g = k.grad_factor(std::sqrt(r2));
+            out.push_back({b, g * dx, g * dy, g * dz});
+          }
+        }
+      }
+      // Per-slot counts first; the offsets are made absolute after the join.
+      grad_start_[i + 1] = static_cast<uint32_t>(out.size()) - first;
+    }
+  }
+  for (Neighborhood& hood : hoods) hood.invalidate();
+  grad_start_[0] = 0;
+  for (size_t i = 0; i < s.size(); ++i) grad_start_[i + 1] += grad_start_[i];
+  grads_.clear();
+  for (const auto& v : thread_grads_) grads_.insert(grads_.end(), v.begin(), v.end());
+}
+
 void WallPressure::extrapolate_with_weights(const SolverContext& ctx, const float* v, float hydro,
                                             float scale, std::vector<float>& q) const {
   const BoundaryModel& bm = *ctx.boundary;
@@ -203,6 +260,8 @@ size_t WallPressure::memory_bytes() const {
   for (const auto& v : thread_pairs_) bytes += v.capacity() * sizeof(Pair);
   for (const auto& v : thread_counts_) bytes += v.capacity() * sizeof(uint32_t);
   for (const auto& v : thread_w_) bytes += v.capacity() * sizeof(float);
+  bytes += grad_start_.capacity() * sizeof(uint32_t) + grads_.capacity() * sizeof(GradPair);
+  for (const auto& v : thread_grads_) bytes += v.capacity() * sizeof(GradPair);
   return bytes;
 }
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "fluid_pass.h"
 #include "sph/neighborhood.h"
 #include "sph/particles.h"
 #include "sph/solver.h"
@@ -24,12 +25,12 @@ class WallPressure {
   // Once per step, after the fluid grid was built: finds the boundary particles with fluid
   // within reach and orders them by fluid cell, so that extrapolate() gathers each cell's
   // fluid once (the boundary grid's cells do not line up with the fluid's).
-  // Given hoods (one per thread, left invalidated), for solvers that extrapolate many times a
+  // Given scratch (its hoods are left invalidated), for solvers that extrapolate many times a
   // step as DFSPH's iterations do, it also keeps each boundary particle's fluid neighbours
-  // with their weights and its hydrostatic head for extrapolate_with_weights(); the positions
-  // and densities must not change before the next prepare().
-  void prepare(const SolverContext& ctx, const ParticleState& s,
-               std::vector<Neighborhood>* hoods = nullptr);
+  // with their weights and its hydrostatic head for extrapolate_with_weights(), and each
+  // fluid particle's boundary neighbours with grad W for wall_gradient(); the positions and
+  // densities must not change before the next prepare().
+  void prepare(const SolverContext& ctx, const ParticleState& s, PassScratch* scratch = nullptr);
 
   // For every boundary particle b (in the boundary grid's slot order):
   //   q_b = scale V_b max(0, (sum_f v_f W_bf + hydro g . sum_f rho_f (x_b - x_f) W_bf) /
@@ -45,11 +46,25 @@ class WallPressure {
   void extrapolate_with_weights(const SolverContext& ctx, const float* v, float hydro, float scale,
                                 std::vector<float>& q) const;
 
+  // sum_b q_b grad W_ib for fluid slot i, from the gradients kept by prepare(scratch).
+  Gradient wall_gradient(size_t i, const float* q) const {
+    Gradient out;
+    for (uint32_t e = grad_start_[i]; e < grad_start_[i + 1]; ++e) {
+      const GradPair& g = grads_[e];
+      out.x += q[g.slot] * g.x;
+      out.y += q[g.slot] * g.y;
+      out.z += q[g.slot] * g.z;
+    }
+    return out;
+  }
+
   size_t memory_bytes() const;
 
  private:
   void keep_weights(const SolverContext& ctx, const ParticleState& s,
                     std::vector<Neighborhood>& hoods);
+  void keep_gradients(const SolverContext& ctx, const ParticleState& s,
+                      std::vector<Neighborhood>& hoods);
 
   std::vector<uint8_t> fluid_cells_;  // boundary-grid cells that hold fluid
   std::vector<uint8_t> reach_;        // boundary particles around those
@@ -69,6 +84,15 @@ class WallPressure {
   std::vector<std::vector<Pair>> thread_pairs_;
   std::vector<std::vector<uint32_t>> thread_counts_;
   std::vector<std::vector<float>> thread_w_;
+  // With weights, per fluid slot i: its boundary neighbours [grad_start_[i], grad_start_[i + 1])
+  // with grad W_ib.
+  struct GradPair {
+    uint32_t slot;
+    float x, y, z;
+  };
+  std::vector<uint32_t> grad_start_;
+  std::vector<GradPair> grads_;
+  std::vector<std::vector<GradPair>> thread_grads_;
 };
 
 }  // namespace sph::detail

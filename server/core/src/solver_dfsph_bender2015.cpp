@@ -78,6 +78,7 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   // Velocity update by the pressure increments dk (total the pressures after them): 2017
   // eq. (13)/(16), v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib),
   // plus the walls' change, dt sum_b V_b dk_b grad W_ib.
+  const detail::WallPressure& walls_now = *wall_pressure_;
   const auto apply = [&](const std::vector<float>& total) {
     if (walls) {
       wall_pressure_->extrapolate_with_weights(ctx, total.data(), hydro, 1.0f, wall_dk_);
@@ -89,32 +90,33 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
         wall_k_[b] = now;
       }
     }
-    detail::for_each_fluid_and_boundary(
-        ctx, s, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
-        [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
-          const float* x = nb.field(0);
-          const float* y = nb.field(1);
-          const float* z = nb.field(2);
-          const float* dk = nb.field(3);
-          const size_t m = nb.padded();
-          const float xi = s.x[i], yi = s.y[i], zi = s.z[i], dki = dk_[i];
-          float ax = 0, ay = 0, az = 0;
+    const float* wall_q = wall_dk_.data();  // after extrapolate_with_weights sized it
+    detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
+                           [&](long i, const Neighborhood& nb) {
+                             const float* x = nb.field(0);
+                             const float* y = nb.field(1);
+                             const float* z = nb.field(2);
+                             const float* dk = nb.field(3);
+                             const size_t m = nb.padded();
+                             const float xi = s.x[i], yi = s.y[i], zi = s.z[i], dki = dk_[i];
+                             float ax = 0, ay = 0, az = 0;
 #pragma omp simd reduction(+ : ax, ay, az)
-          for (size_t j = 0; j < m; ++j) {
-            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-            const float r2 = dx * dx + dy * dy + dz * dz;
-            const bool near = r2 < h2;
-            const float f = vol0 * (dki + dk[j]) * k.grad_factor(std::sqrt(r2));
-            ax += near ? f * dx : 0.0f;
-            ay += near ? f * dy : 0.0f;
-            az += near ? f * dz : 0.0f;
-          }
-          const detail::Gradient wall = detail::boundary_field_gradient(k, bb, bn, xi, yi, zi);
-          s.vx[i] -= dt * (ax + dki * gbx_[i] + wall.x);
-          s.vy[i] -= dt * (ay + dki * gby_[i] + wall.y);
-          s.vz[i] -= dt * (az + dki * gbz_[i] + wall.z);
-        },
-        walls ? wall_dk_.data() : nullptr);
+                             for (size_t j = 0; j < m; ++j) {
+                               const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+                               const float r2 = dx * dx + dy * dy + dz * dz;
+                               const bool near = r2 < h2;
+                               const float f = vol0 * (dki + dk[j]) * k.grad_factor(std::sqrt(r2));
+                               ax += near ? f * dx : 0.0f;
+                               ay += near ? f * dy : 0.0f;
+                               az += near ? f * dz : 0.0f;
+                             }
+                             const detail::Gradient wall =
+                                 walls ? walls_now.wall_gradient(static_cast<size_t>(i), wall_q)
+                                       : detail::Gradient{};
+                             s.vx[i] -= dt * (ax + dki * gbx_[i] + wall.x);
+                             s.vy[i] -= dt * (ay + dki * gby_[i] + wall.y);
+                             s.vz[i] -= dt * (az + dki * gbz_[i] + wall.z);
+                           });
   };
 
   // kk starts as step() left it: zero, or the warm start, which is applied first.
@@ -234,8 +236,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   info.avg_neighbors = detail::fixed_block_sum(nbr_.data(), n, ctx.threads, ps.partial) * inv_n;
   info.avg_compression = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
   // The walls' neighbours and weights, for every extrapolation of both solves.
-  if (ctx.boundary != nullptr && ctx.boundary->size() > 0)
-    wall_pressure_->prepare(ctx, s, &ps.fluid);
+  if (ctx.boundary != nullptr && ctx.boundary->size() > 0) wall_pressure_->prepare(ctx, s, &ps);
 
   // Starting pressures. Warm start (2017 sec. 4.3): warm_start (<= 0.5) times the last step's
   // pressures, by seeding id (the slots were re-sorted since). Unlike SPlisHSPlasH, which keeps
