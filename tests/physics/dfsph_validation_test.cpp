@@ -59,7 +59,7 @@ DamBreak dam_break(bool dfsph, double until, const std::string& extra = "") {
 
 // Dam break over 5 s: no particle leaves, and the steps are at least 5x those WCSPH takes on
 // the same scene (measured: about 16x), and the mean density error over the 5 s is below the
-// 0.1% of issue #5: measured 0.098% (worst step 0.24%) with the default cold start; guarded at
+// 0.1% of issue #5: measured 0.059% (worst step 0.20%) with the default cold start; guarded at
 // 0.105%, since the measured error (after the positions moved) runs a little above the
 // solver's predicted one, and another vector width sums this chaotic flow in another order.
 TEST(Dfsph, DamBreakNoLeaksLargeStepsDensityError) {

@@ -158,7 +158,7 @@ TEST(Hydrostatic, DfsphSettledTank) {
   const TankResult r = settled_tank("dfsph_bender2015", R"("viscosity": 1, "time_step": 5e-3)");
   EXPECT_GT(r.interior, 300);
   EXPECT_LT(r.worst_bin_error, 0.02);
-  EXPECT_LT(std::abs(r.gradient_error), 0.03);
+  EXPECT_LT(std::abs(r.gradient_error), 0.02);
   EXPECT_LT(std::abs(r.wall_layer - 1.0), 0.03);
   EXPECT_LT(r.rms_speed, 3e-3);
   EXPECT_LT(r.max_speed, 0.05);

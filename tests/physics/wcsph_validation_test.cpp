@@ -45,7 +45,7 @@ TEST(Boundary, SeededLatticeStartsAtRestDensityAtWallsEdgesAndCorners) {
 
 // The samples fill ceil(h / spacing) = 2 layers behind every wall and inside obstacles, their
 // volumes adding up to the solid they stand for: the domain's shell, a box obstacle's outer
-// cells (those inside the domain) and a sphere's shells.
+// cells (those inside the domain), a sphere's shells, and an overlap once.
 TEST(Boundary, SampleVolumesAddUpToTheSolid) {
   const auto total = [](const sph::BoundaryModel& bm) {
     double v = 0;
@@ -68,6 +68,14 @@ TEST(Boundary, SampleVolumesAddUpToTheSolid) {
   const double cube = std::pow(0.16, 3) - std::pow(0.16 - 2 * l, 3);
   const double sphere = 4.0 / 3.0 * std::numbers::pi * (std::pow(0.05, 3) - std::pow(0.01, 3));
   EXPECT_NEAR(total(solids->boundary()) - shell, cube + sphere, 1e-5 * (cube + sphere));
+
+  // Overlaps count once: the same cube listed twice adds its volume once.
+  auto twice =
+      make("0.5, 0.4, 0.2", "0, 0, 0", "0.1, 0.1, 0.1", kWcsph, 2,
+           R"(, "obstacles": [{"shape": "box", "min": [0.3, 0, 0], "max": [0.46, 0.16, 0.16]},
+                          {"shape": "box", "min": [0.3, 0, 0], "max": [0.46, 0.16, 0.16]}])");
+  twice->step();
+  EXPECT_NEAR(total(twice->boundary()) - shell, cube, 1e-5 * cube);
 }
 
 TEST(Boundary, ObstaclesAreParsedAndKeepFluidOut) {

@@ -7,9 +7,12 @@
 // Sampled as the wall particles of Adami, Hu & Adams 2012 ("A generalized wall boundary
 // condition for smoothed particle hydrodynamics", J. Comput. Phys. 231, sec. 2.3): layers
 // that fill the kernel support behind each surface, the walls' continuing the fluid's seeding
-// lattice, each sample's V_b the volume of its cell (of its shell on a sphere). A fluid
-// particle then sees the same neighbourhood at a wall as inside the fluid, corners included,
-// so the seeded lattice starts at rest density everywhere. (Akinci's own single layer with
+// lattice, each sample's V_b the volume of its cell (of its shell on a sphere). Where the
+// domain is a whole number of spacings, a fluid particle of a block seeded from its corner
+// sees the same neighbourhood at a wall as inside the fluid, edges and corners included, so
+// it starts at rest density everywhere (otherwise the cells are e / round(e / spacing) and
+// the seeding leaves a gap of up to a spacing at the far walls). Samples of an obstacle inside
+// an earlier one are dropped, so overlaps count once. (Akinci's own single layer with
 // V_b = 1 / sum_k W_bk, eq. 4, was measured in the settled tank: it squeezed the layer of fluid
 // next to the walls to 0.2-0.35 spacings from them at 1.47 times the hydrostatic pressure, and
 // that layer kept slipping.) The particles live apart from the fluid's ParticleState, with
@@ -29,9 +32,9 @@ namespace sph {
 
 class BoundaryModel {
  public:
-  // Samples walls and obstacles at the given spacing, ceil(h / spacing) layers deep for kernel
-  // support h. Does nothing when the inputs equal those of the last build (the common case:
-  // called before every step). Returns true when it rebuilt.
+  // Samples walls and obstacles at the given spacing, enough layers deep (ceil(h / cell)) to
+  // fill kernel support h. Does nothing when the inputs equal those of the last build (the common
+  // case: called before every step). Returns true when it rebuilt.
   bool update(const Box& domain, std::span<const Obstacle> obstacles, double spacing, double h,
               int threads);
 
@@ -51,10 +54,13 @@ class BoundaryModel {
 
  private:
   void add_sample(double x, double y, double z, double volume);
-  void sample_box_walls(const Box& b, double spacing, int layers);
-  void sample_box_solid(const Box& b, const Box& domain, double spacing, int layers);
-  void sample_sphere_solid(const Vec3& c, double radius, const Box& domain, double spacing,
-                           int layers);
+  void add_solid_sample(double x, double y, double z, double volume, const Box& domain,
+                        std::span<const Obstacle> before);
+  void sample_box_walls(const Box& b, double spacing, double h);
+  void sample_box_solid(const Box& b, const Box& domain, std::span<const Obstacle> before,
+                        double spacing, double h);
+  void sample_sphere_solid(const Vec3& c, double radius, const Box& domain,
+                           std::span<const Obstacle> before, double spacing, double h);
 
   Box domain_;
   std::vector<Obstacle> obstacles_;

@@ -20,6 +20,10 @@ namespace {
 long cells_along(double len, double spacing) {
   return std::max(1L, std::lround(len / spacing));
 }
+// Layers of cells of size `cell` enough to fill the kernel support h.
+long layers_for(double h, double cell) {
+  return std::max(1L, std::lround(std::ceil(h / cell - 1e-6)));
+}
 }  // namespace
 
 void BoundaryModel::add_sample(double x, double y, double z, double volume) {
@@ -30,13 +34,14 @@ void BoundaryModel::add_sample(double x, double y, double z, double volume) {
 }
 
 // The cell centres of a lattice that continues the fluid's seeding lattice (cells of about
-// `spacing`, aligned with the box's corner) for `layers` cells beyond every face of the box.
-void BoundaryModel::sample_box_walls(const Box& b, double spacing, int layers) {
+// `spacing`, aligned with the box's corner) for enough cells beyond every face of the box to
+// fill the kernel support h.
+void BoundaryModel::sample_box_walls(const Box& b, double spacing, double h) {
   const Vec3 e = b.size();
   const long nx = cells_along(e.x, spacing), ny = cells_along(e.y, spacing),
              nz = cells_along(e.z, spacing);
   const double sx = e.x / nx, sy = e.y / ny, sz = e.z / nz;
-  const long l = layers;
+  const long l = layers_for(h, std::min({sx, sy, sz}));
   for (long k = -l; k < nz + l; ++k) {
     for (long j = -l; j < ny + l; ++j) {
       const bool inside_jk = k >= 0 && k < nz && j >= 0 && j < ny;
@@ -49,32 +54,48 @@ void BoundaryModel::sample_box_walls(const Box& b, double spacing, int layers) {
   }
 }
 
-// The outer `layers` cells of a lattice filling the box (all of it when it is thinner), those
-// inside the domain: the walls' own layers stand in for the rest.
-void BoundaryModel::sample_box_solid(const Box& b, const Box& domain, double spacing, int layers) {
+// The outer cells of a lattice filling the box, enough of them to fill the kernel support h
+// (all of it when the box is thinner), those inside the domain and outside the obstacles
+// sampled before: the walls' and those obstacles' samples stand in for the rest, and an
+// overlap counted twice would add its volume twice.
+void BoundaryModel::sample_box_solid(const Box& b, const Box& domain,
+                                     std::span<const Obstacle> before, double spacing, double h) {
   const Vec3 e = b.size();
   const long nx = cells_along(e.x, spacing), ny = cells_along(e.y, spacing),
              nz = cells_along(e.z, spacing);
   const double sx = e.x / nx, sy = e.y / ny, sz = e.z / nz;
+  const long layers = layers_for(h, std::min({sx, sy, sz}));
   const auto depth = [](long i, long n) { return std::min(i, n - 1 - i); };
   for (long k = 0; k < nz; ++k) {
     for (long j = 0; j < ny; ++j) {
+      const bool deep_jk = std::min(depth(j, ny), depth(k, nz)) >= layers;
       for (long i = 0; i < nx; ++i) {
+        if (deep_jk && i == layers) i = std::max(i, nx - layers);  // skip the solid's core
+        if (i >= nx) break;
         if (std::min({depth(i, nx), depth(j, ny), depth(k, nz)}) >= layers) continue;
-        const double x = b.min.x + (i + 0.5) * sx, y = b.min.y + (j + 0.5) * sy,
-                     z = b.min.z + (k + 0.5) * sz;
-        if (!domain.contains(x, y, z)) continue;
-        add_sample(x, y, z, sx * sy * sz);
+        add_solid_sample(b.min.x + (i + 0.5) * sx, b.min.y + (j + 0.5) * sy,
+                         b.min.z + (k + 0.5) * sz, sx * sy * sz, domain, before);
       }
     }
   }
+}
+
+void BoundaryModel::add_solid_sample(double x, double y, double z, double volume, const Box& domain,
+                                     std::span<const Obstacle> before) {
+  if (!domain.contains(x, y, z)) return;
+  for (const Obstacle& o : before) {
+    if (o.contains(x, y, z)) return;
+  }
+  add_sample(x, y, z, volume);
 }
 
 // Shells `spacing` thick inward from the surface, each a Fibonacci lattice of about
 // 4 pi r^2 / spacing^2 points at its mid radius r sharing the shell's volume; a sphere (or
 // core) thinner than a shell is one sample at the centre.
 void BoundaryModel::sample_sphere_solid(const Vec3& c, double radius, const Box& domain,
-                                        double spacing, int layers) {
+                                        std::span<const Obstacle> before, double spacing,
+                                        double h) {
+  const long layers = layers_for(h, spacing);
   const double pi = std::numbers::pi;
   const double golden = pi * (3.0 - std::sqrt(5.0));
   double outer = radius;
@@ -93,7 +114,7 @@ void BoundaryModel::sample_sphere_solid(const Vec3& c, double radius, const Box&
         y += r * yy;
         z += r * rr * std::sin(golden * i);
       }
-      if (domain.contains(x, y, z)) add_sample(x, y, z, shell / n);
+      add_solid_sample(x, y, z, shell / n, domain, before);
     }
     outer = inner;
   }
@@ -114,17 +135,19 @@ bool BoundaryModel::update(const Box& domain, std::span<const Obstacle> obstacle
   y_.clear();
   z_.clear();
   volume_.clear();
-  // Layers enough to fill the kernel support of a fluid particle on the wall plane.
-  const int layers = std::max(1, static_cast<int>(std::ceil(h / spacing - 1e-6)));
-  sample_box_walls(domain, spacing, layers);
-  for (const Obstacle& o : obstacles) {
+  sample_box_walls(domain, spacing, h);
+  for (size_t k = 0; k < obstacles.size(); ++k) {
+    const Obstacle& o = obstacles[k];
+    const std::span<const Obstacle> before = obstacles.first(k);
     if (o.shape == Obstacle::Shape::kBox) {
-      sample_box_solid(o.box, domain, spacing, layers);
+      sample_box_solid(o.box, domain, before, spacing, h);
     } else {
-      sample_sphere_solid(o.center, o.radius, domain, spacing, layers);
+      sample_sphere_solid(o.center, o.radius, domain, before, spacing, h);
     }
   }
-  const double pad = layers * spacing;
+  // The walls' layers reach about h beyond the domain (a sample a little further is clamped
+  // into the outermost cells, where it is still found).
+  const double pad = h;
   const Box bounds{{domain.min.x - pad, domain.min.y - pad, domain.min.z - pad},
                    {domain.max.x + pad, domain.max.y + pad, domain.max.z + pad}};
   const size_t n = x_.size();

@@ -254,6 +254,7 @@ void WallPressure::extrapolate(const SolverContext& ctx, const ParticleState& s,
 
 size_t WallPressure::memory_bytes() const {
   size_t bytes =
+      fluid_cells_.capacity() + reach_.capacity() +
       (cell_.capacity() + start_.capacity() + active_.capacity() + pair_start_.capacity()) *
           sizeof(uint32_t) +
       pairs_.capacity() * sizeof(Pair) + head_.capacity() * sizeof(float);
