@@ -12,13 +12,12 @@
 //
 // Issue #5 asks for 2% and for speeds at rest below 1e-3 sqrt(g H) = 2e-3 m/s. Measured
 // (Release, 2 threads, AVX-512), see the printed lines: WCSPH bins within 0.6%, gradient
-// -0.1%; DFSPH bins within 1.3%, gradient +0.3%; the wall layer at 1.00 of its load in both.
+// -0.1%; DFSPH bins within 1.2%, gradient +0.5%; the wall layer at 1.00 of its load in both.
 // (With Akinci's single boundary layer and p_i alone in its force the wall layer sat at 1.47
 // of its load, squeezed to 0.2-0.35 spacings from the wall, and the interior 20-30 Pa above
-// it: the shallowest bins were 2.2-2.7% high.) WCSPH's rms speed at rest meets the bound
-// (7.7e-4 m/s), DFSPH's sits at it (1.7-2.2e-3 m/s over summation orders); single particles
-// do not: they keep wandering at 6e-3 (WCSPH, near the free surface) and 8e-3-1.5e-2 m/s
-// (DFSPH, near the bottom) (measured, not a test). The
+// it: the shallowest bins were 2.2-2.7% high.) The rms speeds at rest meet the bound (WCSPH
+// 7.7e-4, DFSPH 1.3e-3 m/s with a divergence target of 1e-4, see below); single particles do
+// not: a few keep sliding at 5-6e-3 m/s, near the free surface (measured, not a test). The
 // speed bounds below guard against regressions with room for other summation orders (an AVX2
 // build settles differently).
 #include <gtest/gtest.h>
@@ -150,12 +149,16 @@ TEST(Hydrostatic, WcsphSettledTank) {
   EXPECT_LT(r.max_speed, 2e-2);
 }
 
-// Default DFSPH settings (0.1% targets, cold start) with a 5 ms step cap. Measured: bins
-// +0.5..+1.3%, gradient +0.3%, wall layer 1.003, speed rms 2.2e-3 m/s, max 1.5e-2 m/s. (Its
-// figures move with the summation order: other orders measured bins -1.3..+1.7%, gradient
-// up to +2.0%, rms 1.7-1.8e-3 m/s, max 7.6e-3-1.3e-2 m/s.)
+// DFSPH (cold start, 0.1% density target) with a 5 ms step cap and a divergence target of
+// 1e-4. At rest the motion left is set by the divergence solve's tolerance: with the default
+// 1e-3 this tank keeps 2.2e-3 m/s rms (max 1.5e-2, the bottom layers; bins +0.5..+1.3%,
+// gradient +0.3%). 1e-4 costs nothing here, but 3.7 times the step in the 100k dam break of
+// bench/solvers (72 iterations a step), so the default stays. Measured: bins -1.2..+0.7%,
+// gradient +0.5%, wall layer 1.002, speed rms 1.3e-3 m/s, max 4.8e-3 m/s. (The figures move
+// with the summation order: 0.18 and 0.22 m tanks measured rms 2.4e-3 and 1.3e-3 at 6 s.)
 TEST(Hydrostatic, DfsphSettledTank) {
-  const TankResult r = settled_tank("dfsph_bender2015", R"("viscosity": 1, "time_step": 5e-3)");
+  const TankResult r = settled_tank(
+      "dfsph_bender2015", R"("viscosity": 1, "time_step": 5e-3, "divergence_error_target": 1e-4)");
   EXPECT_GT(r.interior, 300);
   EXPECT_LT(r.worst_bin_error, 0.02);
   EXPECT_LT(std::abs(r.gradient_error), 0.02);

@@ -22,8 +22,9 @@
 // keeps that fraction everywhere (see solve()), and the default is a cold start, measured
 // ~3x quieter at rest than 0.5. Measured (issue #5,
 // tests/physics) with the defaults: ~16x WCSPH's step in a small dam break at a mean density
-// error below the 0.1% target; a settled 20-layer tank within about 2e-3 m/s rms of rest, its
-// pressure within 1.3% of rho g d (tests/physics/hydrostatic_tank_test.cpp).
+// error below the 0.1% target; a settled 20-layer tank within 1.3e-3 m/s rms of rest with
+// divergence_error_target 1e-4 (2.2e-3 with the default 1e-3), its pressure within 1.2% of
+// rho g d (tests/physics/hydrostatic_tank_test.cpp).
 #pragma once
 
 #include <memory>
