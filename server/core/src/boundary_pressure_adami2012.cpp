@@ -11,6 +11,19 @@
 
 namespace sph::detail {
 
+namespace {
+// Joins per-thread pair lists in thread order; start[k + 1] holds item k's pair count on entry
+// and its end offset on return.
+template <class P>
+void join(const std::vector<std::vector<P>>& per_thread, std::vector<uint32_t>& start,
+          std::vector<P>& pairs) {
+  start[0] = 0;
+  for (size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  pairs.clear();
+  for (const auto& v : per_thread) pairs.insert(pairs.end(), v.begin(), v.end());
+}
+}  // namespace
+
 void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s, PassScratch* scratch) {
   const BoundaryModel& bm = *ctx.boundary;
   const NeighborGrid& bgrid = bm.grid();
@@ -58,7 +71,8 @@ void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s, Pas
 }
 
 // Each thread collects the pairs of its contiguous share of active_ (a static schedule), and
-// the shares are joined in thread order: the same lists for any thread count. The weights are
+// the shares are joined in thread order: the same lists for any thread count. Each particle's
+// count goes to pair_start_ first; the offsets are made absolute after the join. The weights are
 // computed over a gathered hood (vectorised); the slot of hood entry j is the j-th slot of
 // the cell's neighbour rows, the order gather() copies them in.
 void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s,
@@ -70,20 +84,18 @@ void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s
   const float gz = static_cast<float>(ctx.params.gravity.z);
   const long count = static_cast<long>(active_.size());
   head_.resize(active_.size());
+  pair_start_.resize(active_.size() + 1);
   thread_pairs_.resize(static_cast<size_t>(ctx.threads));
-  thread_counts_.resize(static_cast<size_t>(ctx.threads));
   thread_w_.resize(static_cast<size_t>(ctx.threads));
   // Cleared here, not by their threads: a smaller team than asked for must not leave stale
   // pairs behind.
   for (auto& v : thread_pairs_) v.clear();
-  for (auto& v : thread_counts_) v.clear();
   for (Neighborhood& hood : hoods) hood.invalidate();
 #pragma omp parallel num_threads(ctx.threads)
   {
     const size_t t = static_cast<size_t>(omp_get_thread_num());
     Neighborhood& hood = hoods[t];
     std::vector<Pair>& out = thread_pairs_[t];
-    std::vector<uint32_t>& counts = thread_counts_[t];
     std::vector<float>& wj = thread_w_[t];
     NeighborGrid::Range rows[NeighborGrid::kMaxRows];
     int row_count = 0;
@@ -121,25 +133,15 @@ void WallPressure::keep_weights(const SolverContext& ctx, const ParticleState& s
         }
       }
       head_[a] = sh * inv;
-      counts.push_back(static_cast<uint32_t>(out.size() - first));
+      pair_start_[a + 1] = static_cast<uint32_t>(out.size() - first);
     }
   }
   for (Neighborhood& hood : hoods) hood.invalidate();
-  pair_start_.resize(active_.size() + 1);
-  pairs_.clear();
-  size_t a = 0;
-  pair_start_[0] = 0;
-  for (size_t t = 0; t < thread_pairs_.size(); ++t) {
-    pairs_.insert(pairs_.end(), thread_pairs_[t].begin(), thread_pairs_[t].end());
-    for (const uint32_t c : thread_counts_[t]) {
-      pair_start_[a + 1] = pair_start_[a] + c;
-      ++a;
-    }
-  }
+  join(thread_pairs_, pair_start_, pairs_);
 }
 
 // As keep_weights, from the fluid's side: each thread keeps the pairs of its contiguous share
-// of the fluid slots, joined in thread order.
+// of the fluid slots.
 void WallPressure::keep_gradients(const SolverContext& ctx, const ParticleState& s,
                                   std::vector<Neighborhood>& hoods) {
   const BoundaryModel& bm = *ctx.boundary;
@@ -182,15 +184,11 @@ void WallPressure::keep_gradients(const SolverContext& ctx, const ParticleState&
           }
         }
       }
-      // Per-slot counts first; the offsets are made absolute after the join.
       grad_start_[i + 1] = static_cast<uint32_t>(out.size()) - first;
     }
   }
   for (Neighborhood& hood : hoods) hood.invalidate();
-  grad_start_[0] = 0;
-  for (size_t i = 0; i < s.size(); ++i) grad_start_[i + 1] += grad_start_[i];
-  grads_.clear();
-  for (const auto& v : thread_grads_) grads_.insert(grads_.end(), v.begin(), v.end());
+  join(thread_grads_, grad_start_, grads_);
 }
 
 void WallPressure::extrapolate_with_weights(const SolverContext& ctx, const float* v, float hydro,
@@ -259,7 +257,6 @@ size_t WallPressure::memory_bytes() const {
           sizeof(uint32_t) +
       pairs_.capacity() * sizeof(Pair) + head_.capacity() * sizeof(float);
   for (const auto& v : thread_pairs_) bytes += v.capacity() * sizeof(Pair);
-  for (const auto& v : thread_counts_) bytes += v.capacity() * sizeof(uint32_t);
   for (const auto& v : thread_w_) bytes += v.capacity() * sizeof(float);
   bytes += grad_start_.capacity() * sizeof(uint32_t) + grads_.capacity() * sizeof(GradPair);
   for (const auto& v : thread_grads_) bytes += v.capacity() * sizeof(GradPair);

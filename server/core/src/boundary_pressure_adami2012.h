@@ -38,7 +38,8 @@ class WallPressure {
   // and 0 where no fluid particle lies within the kernel support. v is a fluid field in slot
   // order (a pressure, or DFSPH's stiffness); hydro converts the hydrostatic head to its units.
   // The clamp at 0: walls push, never pull. hoods: one per thread (a PassScratch's fluid
-  // hoods), left invalidated.
+  // hoods), left invalidated. For a solver that extrapolates once a step (WCSPH): keeping the
+  // weights and gradients instead cost 15-20% of its step at 101k particles (measured).
   void extrapolate(const SolverContext& ctx, const ParticleState& s, const float* v, float hydro,
                    float scale, std::vector<Neighborhood>& hoods, std::vector<float>& q) const;
 
@@ -82,7 +83,6 @@ class WallPressure {
   std::vector<Pair> pairs_;
   std::vector<float> head_;
   std::vector<std::vector<Pair>> thread_pairs_;
-  std::vector<std::vector<uint32_t>> thread_counts_;
   std::vector<std::vector<float>> thread_w_;
   // With weights, per fluid slot i: its boundary neighbours [grad_start_[i], grad_start_[i + 1])
   // with grad W_ib.

@@ -78,7 +78,6 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   // Velocity update by the pressure increments dk (total the pressures after them): 2017
   // eq. (13)/(16), v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib),
   // plus the walls' change, dt sum_b V_b dk_b grad W_ib.
-  const detail::WallPressure& walls_now = *wall_pressure_;
   const auto apply = [&](const std::vector<float>& total) {
     if (walls) {
       wall_pressure_->extrapolate_with_weights(ctx, total.data(), hydro, 1.0f, wall_dk_);
@@ -111,8 +110,9 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
                                az += near ? f * dz : 0.0f;
                              }
                              const detail::Gradient wall =
-                                 walls ? walls_now.wall_gradient(static_cast<size_t>(i), wall_q)
-                                       : detail::Gradient{};
+                                 walls
+                                     ? wall_pressure_->wall_gradient(static_cast<size_t>(i), wall_q)
+                                     : detail::Gradient{};
                              s.vx[i] -= dt * (ax + dki * gbx_[i] + wall.x);
                              s.vy[i] -= dt * (ay + dki * gby_[i] + wall.y);
                              s.vz[i] -= dt * (az + dki * gbz_[i] + wall.z);
