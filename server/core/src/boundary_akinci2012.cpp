@@ -70,9 +70,8 @@ void BoundaryModel::sample_box_solid(const Box& b, const Box& domain,
     for (long j = 0; j < ny; ++j) {
       const bool deep_jk = std::min(depth(j, ny), depth(k, nz)) >= layers;
       for (long i = 0; i < nx; ++i) {
-        if (deep_jk && i == layers) i = std::max(i, nx - layers);  // skip the solid's core
-        if (i >= nx) break;
-        if (std::min({depth(i, nx), depth(j, ny), depth(k, nz)}) >= layers) continue;
+        // Rows through the core hold shell cells only at both ends; every other row is shell.
+        if (deep_jk && i == layers) i = std::max(i, nx - layers);
         add_solid_sample(b.min.x + (i + 0.5) * sx, b.min.y + (j + 0.5) * sy,
                          b.min.z + (k + 0.5) * sz, sx * sy * sz, domain, before);
       }
