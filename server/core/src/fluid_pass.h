@@ -184,32 +184,33 @@ inline BoundarySums boundary_sums(const CubicKernel& k, const Neighborhood& bb, 
   return out;
 }
 
-// sum_b q_b grad W_ib around (xi, yi, zi), q_b the hood's boundary_extra field (field 4).
 struct Gradient {
   float x = 0.0f, y = 0.0f, z = 0.0f;
 };
 
-inline Gradient boundary_field_gradient(const CubicKernel& k, const Neighborhood& bb, size_t bn,
-                                        float xi, float yi, float zi) {
-  Gradient out;
-  if (bn == 0) return out;
-  const float* bx = bb.field(0);
-  const float* by = bb.field(1);
-  const float* bz = bb.field(2);
-  const float* bq = bb.field(4);
-  const size_t bm = bb.padded();
+// sum_j f_j grad W_ij over a gathered hood, f_j its field `field`, around (xi, yi, zi): the
+// surface normal of Akinci 2013 (f = m/rho) and the walls' pressure push (f = V_b p_b/rho0,
+// the boundary hood's boundary_extra field 4).
+inline Gradient hood_gradient(const CubicKernel& k, const Neighborhood& hood, size_t field,
+                              float xi, float yi, float zi) {
+  const float* x = hood.field(0);
+  const float* y = hood.field(1);
+  const float* z = hood.field(2);
+  const float* f = hood.field(field);
+  const size_t m = hood.padded();
   const float h2 = k.h2;
   float gx = 0.0f, gy = 0.0f, gz = 0.0f;
 #pragma omp simd reduction(+ : gx, gy, gz)
-  for (size_t j = 0; j < bm; ++j) {
-    const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
+  for (size_t j = 0; j < m; ++j) {
+    const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
     const float r2 = dx * dx + dy * dy + dz * dz;
-    const float g = bq[j] * k.grad_factor(std::sqrt(r2));
+    const float g = f[j] * k.grad_factor(std::sqrt(r2));
     const bool near = r2 < h2;
     gx += near ? g * dx : 0.0f;
     gy += near ? g * dy : 0.0f;
     gz += near ? g * dz : 0.0f;
   }
+  Gradient out;
   out.x = gx;
   out.y = gy;
   out.z = gz;

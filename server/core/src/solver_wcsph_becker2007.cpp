@@ -137,7 +137,8 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
             }
           }
           const float bp = -rho0 * pr2i;
-          const detail::Gradient wall = detail::boundary_field_gradient(k, bb, bn, xi, yi, zi);
+          const detail::Gradient wall =
+              bn > 0 ? detail::hood_gradient(k, bb, 4, xi, yi, zi) : detail::Gradient{};
           s.ax[i] = ax + bp * gbx_[i] - wall.x + np.gx;
           s.ay[i] = ay + bp * gby_[i] - wall.y + np.gy;
           s.az[i] = az + bp * gbz_[i] - wall.z + np.gz;

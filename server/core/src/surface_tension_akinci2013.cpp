@@ -23,29 +23,13 @@ void SurfaceTensionAkinci2013::add_acceleration(const SolverContext& ctx, const 
   const float h = k.h, h2 = k.h2;
 
   // eq. (4): n_i = h sum_j (m_j / rho_j) grad W_ij.
-  detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), vol},
-                         [&](long i, const Neighborhood& nb) {
-                           const float* x = nb.field(0);
-                           const float* y = nb.field(1);
-                           const float* z = nb.field(2);
-                           const float* v = nb.field(3);
-                           const size_t m = nb.padded();
-                           const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-                           float gx = 0, gy = 0, gz = 0;
-#pragma omp simd reduction(+ : gx, gy, gz)
-                           for (size_t j = 0; j < m; ++j) {
-                             const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-                             const float r2 = dx * dx + dy * dy + dz * dz;
-                             const float g = v[j] * k.grad_factor(std::sqrt(r2));
-                             const bool near = r2 < h2;
-                             gx += near ? g * dx : 0.0f;
-                             gy += near ? g * dy : 0.0f;
-                             gz += near ? g * dz : 0.0f;
-                           }
-                           nx_[i] = h * gx;
-                           ny_[i] = h * gy;
-                           nz_[i] = h * gz;
-                         });
+  detail::for_each_fluid(
+      ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), vol}, [&](long i, const Neighborhood& nb) {
+        const detail::Gradient g = detail::hood_gradient(k, nb, 3, s.x[i], s.y[i], s.z[i]);
+        nx_[i] = h * g.x;
+        ny_[i] = h * g.y;
+        nz_[i] = h * g.z;
+      });
 
   // eq. (2): C(r) = 32/(pi h^9) { (h-r)^3 r^3 for 2r > h; 2 (h-r)^3 r^3 - h^6/64 for 0 < 2r <= h }.
   const float c_norm = static_cast<float>(32.0 / (std::numbers::pi * std::pow(double(h), 9)));
