@@ -22,7 +22,7 @@ namespace {
 // WCSPH: c = 10 * expected_max_speed = 40 m/s, the step is adaptive (CFL 0.4) and time_step
 // only caps it. DFSPH: adaptive as well, capped at 5 ms (the viscosity limit
 // 0.125 h_M^2 / nu = 2.2 ms decides first).
-sph::Scene dam_break_100k(const std::string& solver, double warm_start) {
+sph::Scene dam_break_100k(const std::string& solver, double warm_start, double relaxation) {
   auto loaded = sph::load_scene("dam_break");
   if (!loaded) throw std::runtime_error(loaded.error().message);
   sph::Scene scene = loaded.value();
@@ -30,9 +30,9 @@ sph::Scene dam_break_100k(const std::string& solver, double warm_start) {
                            : solver == "dfsph_bender2015" ? 5e-3
                                                           : 1e-3;
   const std::vector<sph::ParamUpdate> updates = {
-      {"solver", solver},         {"particle_spacing", 0.0108}, {"viscosity", 6.75},
-      {"time_step", time_step},   {"expected_max_speed", 4.0},  {"cfl_number", 0.4},
-      {"warm_start", warm_start},
+      {"solver", solver},         {"particle_spacing", 0.0108},        {"viscosity", 6.75},
+      {"time_step", time_step},   {"expected_max_speed", 4.0},         {"cfl_number", 0.4},
+      {"warm_start", warm_start}, {"pressure_relaxation", relaxation},
   };
   auto params = sph::apply_param_updates(scene.params, updates);
   if (!params) throw std::runtime_error(params.error().message);
@@ -40,8 +40,9 @@ sph::Scene dam_break_100k(const std::string& solver, double warm_start) {
   return scene;
 }
 
-void BM_SolverStep(benchmark::State& state, const std::string& solver, double warm_start = 0.0) {
-  auto sim = sph::Simulation::create(dam_break_100k(solver, warm_start), 0);
+void BM_SolverStep(benchmark::State& state, const std::string& solver, double warm_start = 0.0,
+                   double relaxation = 1.0) {
+  auto sim = sph::Simulation::create(dam_break_100k(solver, warm_start, relaxation), 0);
   if (!sim) {
     state.SkipWithError(sim.error().message.c_str());
     return;
@@ -85,6 +86,11 @@ BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015, std::string("dfsph_bender2015
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_warm_start, std::string("dfsph_bender2015"), 0.5)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// pressure_relaxation 0.5, as the settled tank of tests/physics needs to come to rest.
+BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_relaxed, std::string("dfsph_bender2015"), 0.0,
+                  0.5)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

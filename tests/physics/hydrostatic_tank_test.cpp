@@ -1,6 +1,7 @@
 // Hydrostatic tank (issue #5) for WCSPH and DFSPH: a column 0.4 m deep in a 0.2 m square tank
 // (2000 particles, 20 layers), settled with a linear drag (velocity_damping 5/s) for 3 s, then
-// left alone for 3 s with the pressure averaged over its last 1.5 s.
+// left alone until every particle has stayed below issue #5's bound, 1e-3 sqrt(g H) =
+// 2e-3 m/s, for 2 s (at most 30 s of simulated time). The pressure is averaged over those 2 s.
 //
 // The reference for "rho g d" is the weight of the fluid above each particle per unit area of
 // the tank (its own half included): that is rho g d with the fluid's real density, and needs
@@ -10,16 +11,17 @@
 // (the pressure gradient against rho g), the wall layer's p/load (particles within one spacing
 // of a side wall), and the speeds left.
 //
-// Issue #5 asks for 2% and for speeds at rest below 1e-3 sqrt(g H) = 2e-3 m/s. Measured
-// (Release, 2 threads, AVX-512), see the printed lines: WCSPH bins within 0.6%, gradient
-// -0.1%; DFSPH bins within 1.2%, gradient +0.5%; the wall layer at 1.00 of its load in both.
-// (With Akinci's single boundary layer and p_i alone in its force the wall layer sat at 1.47
-// of its load, squeezed to 0.2-0.35 spacings from the wall, and the interior 20-30 Pa above
-// it: the shallowest bins were 2.2-2.7% high.) The rms speeds at rest meet the bound (WCSPH
-// 7.7e-4, DFSPH 1.3e-3 m/s with a divergence target of 1e-4, see below); single particles do
-// not: a few keep sliding at 5-6e-3 m/s, near the free surface (measured, not a test). The
-// speed bounds below guard against regressions with room for other summation orders (an AVX2
-// build settles differently).
+// Why it takes ~15 s to come to rest: the seeded lattice re-packs. The top layer starts at 85%
+// of rest density and sinks into the one below; the bottom layers re-stack under the load; and
+// in bursts until ~15 s a particle of the top two layers next to a wall sinks by half a spacing
+// and its neighbours close the gap (each burst lifts the fastest particle to ~1e-2 m/s for
+// about a second). Measured (Release, 2 threads): the last burst ends at 15-17.5 s (AVX-512 and
+// AVX2 builds, 3 s or 6 s of drag); after it the tank stays below the bound (WCSPH followed
+// to 22-25 s in three runs: rms 3e-5 to 7e-5 m/s, max 1.2e-3 m/s at most). Drag does not speed it
+// up: it slows the escape from the unstable arrangements as much as it damps what they release (6
+// or 12 s of drag, or 1/s instead of 5/s, end no earlier). Stopping after 3 s of free run, as this
+// test did before, caught the bursts: the rms met the bound but single particles moved at 5-6e-3
+// m/s.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -38,15 +40,24 @@ struct TankResult {
   double gradient_error = 0;   // slope of p against the load, minus 1, over the interior
   double worst_bin_error = 0;  // max |p / load - 1| over the bins
   double wall_layer = 0;       // p / load of the particles within a spacing of a side wall
+  double settled_at = -1;      // when the quiet window began [s]; -1: never quiet
+  double window_max = 0;       // fastest particle in the quiet window [m/s]
   double rms_speed = 0;        // at the end [m/s]
   double max_speed = 0;        // at the end [m/s]
   int interior = 0;
 };
 
-// A tank kW wide at spacing kS.
+constexpr double kH = 0.4, kG = 9.81, kRho0 = 1000;
+// Issue #5's bound on the speeds at rest, 1e-3 sqrt(g H) = 2e-3 m/s.
+const double kRestBound = 1e-3 * std::sqrt(kG * kH);
+constexpr double kQuietWindow = 2.0;  // [s] every particle below the bound for this long
+constexpr double kTimeLimit = 30.0;   // [s] of simulated time to get there
+
+// A tank kW wide at spacing kS: damped for 3 s, then left alone until every particle has
+// stayed below kRestBound for kQuietWindow (the pressure is averaged over that window), or
+// until kTimeLimit.
 TankResult settled_tank(const std::string& solver, const std::string& params, double kW = 0.2,
                         double kS = 0.02) {
-  constexpr double kH = 0.4, kG = 9.81, kRho0 = 1000;
   const std::string w = std::to_string(kW);
   auto sim = sph::test::simulation(
       sph::test::box_scene("0, 0, 0", w + ", 0.52, " + w, "0, 0, 0", w + ", 0.4, " + w,
@@ -56,7 +67,7 @@ TankResult settled_tank(const std::string& solver, const std::string& params, do
 
   const std::vector<sph::ParamUpdate> damp = {{"velocity_damping", 5.0}};
   const std::vector<sph::ParamUpdate> release = {{"velocity_damping", 0.0}};
-  const TankResult failed{1, 1, 0, 1, 1, 0};
+  const TankResult failed{1, 1, 0, -1, 1, 1, 1, 0};
   const auto blew_up = [&] {
     if (!sim->step().blew_up()) return false;
     ADD_FAILURE() << solver << " blew up at t " << sim->time();
@@ -68,18 +79,33 @@ TankResult settled_tank(const std::string& solver, const std::string& params, do
   }
   EXPECT_TRUE(sim->set_params(release).ok());
   const size_t n = sim->particles().size();
-  std::vector<double> p_sum(n, 0.0);  // by particle id
+  std::vector<double> p_sum(n, 0.0);  // by particle id, over the quiet window so far
   long samples = 0;
-  while (sim->time() < 6.0) {
+  double quiet_since = sim->time(), window_max = 0;
+  while (sim->time() < kTimeLimit && sim->time() - quiet_since < kQuietWindow) {
     if (blew_up()) return failed;
-    if (sim->time() < 4.5) continue;
+    const double v_max = sim->last_stats().max_speed;
+    if (v_max >= kRestBound) {  // not at rest yet: the window starts again
+      quiet_since = sim->time();
+      std::fill(p_sum.begin(), p_sum.end(), 0.0);
+      samples = 0;
+      window_max = 0;
+      continue;
+    }
+    window_max = std::max(window_max, v_max);
     const auto& p = sim->particles();
     for (size_t i = 0; i < n; ++i) p_sum[p.id[i]] += p.pressure[i];
     ++samples;
   }
+  if (samples == 0) {
+    ADD_FAILURE() << solver << " still moving at t " << sim->time();
+    return failed;
+  }
 
   const auto& p = sim->particles();
   TankResult r;
+  if (sim->time() - quiet_since >= kQuietWindow) r.settled_at = quiet_since;
+  r.window_max = window_max;
   double v2 = 0;
   float y_max = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -121,11 +147,13 @@ TankResult settled_tank(const std::string& solver, const std::string& params, do
   r.gradient_error = slope - 1.0;
   r.wall_layer = wall_p / wall_l;
   std::printf(
+      "[hydrostatic %s] at rest from t %.2f s (every speed below 1e-3 sqrt(g H) = %.2e m/s "
+      "for %.0f s: fastest %.2e m/s); at t %.2f s speed rms %.2e, max %.2e m/s\n"
       "[hydrostatic %s] gradient error %+.2f%% (slope of p against the load), p/load: wall "
-      "layer %.3f, 2h from the walls %.3f; speed rms %.2e m/s, max %.2e m/s (bound 1e-3 "
-      "sqrt(g H) = %.2e m/s)\n",
-      solver.c_str(), 100 * r.gradient_error, r.wall_layer, inner_p / inner_l, r.rms_speed,
-      r.max_speed, 1e-3 * std::sqrt(kG * kH));
+      "layer %.3f, 2h from the walls %.3f\n",
+      solver.c_str(), r.settled_at, kRestBound, kQuietWindow, r.window_max, sim->time(),
+      r.rms_speed, r.max_speed, solver.c_str(), 100 * r.gradient_error, r.wall_layer,
+      inner_p / inner_l);
   for (size_t b = 0; b < bin_n.size(); ++b) {
     if (bin_n[b] < 10) continue;
     const double pm = bin_p[b] / bin_n[b], lm = bin_l[b] / bin_n[b];
@@ -137,34 +165,42 @@ TankResult settled_tank(const std::string& solver, const std::string& params, do
   return r;
 }
 
-// Viscosity 1 Pa s, as for DFSPH below. Measured: bins -0.6..+0.4%, gradient -0.1%, wall layer
-// 1.002, speed rms 7.7e-4 m/s, max 6.1e-3 m/s (near the free surface).
-TEST(Hydrostatic, WcsphSettledTank) {
-  const TankResult r = settled_tank("wcsph_becker2007", R"("viscosity": 1)");
+// Issue #5's checks: pressures within 2% of rho g d, the wall layer within 3% of its load,
+// and at rest: every particle below the bound for a whole window, within the time limit.
+void expect_settled_tank(const TankResult& r) {
   EXPECT_GT(r.interior, 300);
   EXPECT_LT(r.worst_bin_error, 0.02);
   EXPECT_LT(std::abs(r.gradient_error), 0.02);
   EXPECT_LT(std::abs(r.wall_layer - 1.0), 0.03);
-  EXPECT_LT(r.rms_speed, 2e-3);
-  EXPECT_LT(r.max_speed, 2e-2);
+  // The window ends the run, so the speeds in it and at the end are below the bound by
+  // construction (they are printed); what is checked is that the tank gets there.
+  EXPECT_GE(r.settled_at, 0.0) << "never at rest within " << kTimeLimit << " s";
 }
 
-// DFSPH (cold start, 0.1% density target) with a 5 ms step cap and a divergence target of
-// 1e-4. At rest the motion left is set by the divergence solve's tolerance: with the default
-// 1e-3 this tank keeps 2.2e-3 m/s rms (max 1.5e-2, the bottom layers; bins +0.5..+1.3%,
-// gradient +0.3%). 1e-4 costs nothing here, but 3.7 times the step in the 100k dam break of
-// bench/solvers (72 iterations a step), so the default stays. Measured: bins -1.2..+0.7%,
-// gradient +0.5%, wall layer 1.002, speed rms 1.3e-3 m/s, max 4.8e-3 m/s. (The figures move
-// with the summation order: 0.18 and 0.22 m tanks measured rms 2.4e-3 and 1.3e-3 at 6 s.)
+// Viscosity 1 Pa s, as for DFSPH below. Measured: at rest from 14.9 s, then rms 3.3e-5 and max
+// 2.6e-4 m/s; bins -1.5..+0.3%, gradient +0.1%, wall layer 1.002.
+TEST(Hydrostatic, WcsphSettledTank) {
+  const TankResult r = settled_tank("wcsph_becker2007", R"("viscosity": 1)");
+  expect_settled_tank(r);
+}
+
+// DFSPH (cold start, 0.1% density target) with a 5 ms step cap, pressure_relaxation 0.5 and
+// divergence_error_target 1e-5 (the lowest allowed). With the default relaxation (1) the
+// Jacobi updates overshoot: every step solves the hydrostatic pressure again, and the tank
+// never comes to rest (rms ~1e-3 m/s and 3-5e-3 at single particles, unchanged from 6 to
+// 20 s). With 0.5 it re-packs as WCSPH does, and the divergence target sets the motion left:
+// with the default 1e-3 it is at rest only from ~24 s and keeps 3e-4 m/s rms; with 1e-4 it
+// keeps 2e-4 m/s rms in 0.18 and 0.22 m tanks and bursts until 25-27 s; with 1e-5 the last
+// burst ends at 14 s (0.22 m: 16.5 s) and the tank is still to 26 s (rms 1e-5, max 1e-4 m/s).
+// A 0.18 m tank still bursts at 20.5 and 29 s, between 4-6 s at rest. The defaults stay: 0.5
+// doubles the iterations in the 100k dam break of bench/solvers (27 a step instead of 13),
+// 1e-4 alone costs 3.7x there. Measured: at rest from 14.4 s, then rms 3.6e-5 and max
+// 6.1e-4 m/s; bins +0.1..+0.7%, gradient +0.3%, wall layer 1.005.
 TEST(Hydrostatic, DfsphSettledTank) {
   const TankResult r = settled_tank(
-      "dfsph_bender2015", R"("viscosity": 1, "time_step": 5e-3, "divergence_error_target": 1e-4)");
-  EXPECT_GT(r.interior, 300);
-  EXPECT_LT(r.worst_bin_error, 0.02);
-  EXPECT_LT(std::abs(r.gradient_error), 0.02);
-  EXPECT_LT(std::abs(r.wall_layer - 1.0), 0.03);
-  EXPECT_LT(r.rms_speed, 3e-3);
-  EXPECT_LT(r.max_speed, 0.05);
+      "dfsph_bender2015", R"("viscosity": 1, "time_step": 5e-3, "divergence_error_target": 1e-5, )"
+                          R"("pressure_relaxation": 0.5)");
+  expect_settled_tank(r);
 }
 
 }  // namespace

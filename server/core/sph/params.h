@@ -51,6 +51,12 @@ struct Params {
   // start) by default: 0.5 saves ~30% of the iterations in a small dam break and ~60% in a
   // deep column, but leaves a settled tank ~3x noisier (6e-3 against 1.8e-3 m/s rms).
   double warm_start = 0.0;
+  // [-] DFSPH: relaxation omega of the Jacobi pressure updates, k += omega dk. 1 (as in
+  // SPlisHSPlasH) by default. With 1 the updates overshoot: at rest, where every step solves
+  // the hydrostatic pressure again, that leaves a stationary noise (a settled tank at 1e-3 m/s
+  // rms that never decays); with 0.5 it comes to rest (rms 4e-5 m/s with a divergence target of
+  // 1e-5), at 2x the iterations in a dam break.
+  double pressure_relaxation = 1.0;
   double surface_tension = 0.0;  // [-] Akinci 2013 gamma; 0 = off
   // [1/s] zeta of a linear drag applied after every step, v *= exp(-zeta dt), any solver:
   // settles a scene to rest (e.g. a tank before a hydrostatic measurement); 0 = off.

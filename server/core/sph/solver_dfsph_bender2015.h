@@ -17,14 +17,16 @@
 // tension (Akinci et al. 2013) as in the WCSPH solver.
 //
 // The density solve follows SPlisHSPlasH's TimeStepDFSPH: the error is clamped at >= 0 (only
-// compression is corrected) and the pressure increments accumulate with omega = 1. Its warm
-// start keeps half the previous pressure where the prediction compresses; here `warm_start`
-// keeps that fraction everywhere (see solve()), and the default is a cold start, measured
-// ~3x quieter at rest than 0.5. Measured (issue #5,
-// tests/physics) with the defaults: ~16x WCSPH's step in a small dam break at a mean density
-// error below the 0.1% target; a settled 20-layer tank within 1.3e-3 m/s rms of rest with
-// divergence_error_target 1e-4 (2.2e-3 with the default 1e-3), its pressure within 1.2% of
-// rho g d (tests/physics/hydrostatic_tank_test.cpp).
+// compression is corrected) and the pressure increments accumulate, k += omega dk, with omega
+// = pressure_relaxation (1 by default, as there). Its warm start keeps half the previous
+// pressure where the prediction compresses; here `warm_start` keeps that fraction everywhere
+// (see solve()), and the default is a cold start, measured ~3x quieter at rest than 0.5.
+// Measured (issue #5, tests/physics): with the defaults ~16x WCSPH's step in a small dam break
+// at a mean density error below the 0.1% target. A settled 20-layer tank comes to rest (every
+// particle below 2e-3 m/s) only with pressure_relaxation below 1: with 1 the Jacobi updates
+// overshoot and it keeps ~1e-3 m/s rms for good; with 0.5 and divergence_error_target 1e-5 it
+// is at rest from 14 s, its pressure within 0.7% of rho g d
+// (tests/physics/hydrostatic_tank_test.cpp). 0.5 doubles the iterations in a dam break.
 #pragma once
 
 #include <memory>

@@ -31,7 +31,7 @@ void set_number(Params& p, const ParamValue& v) {
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr size_t kParamCount = 22;
+constexpr size_t kParamCount = 23;
 
 const std::array<ParamEntry, kParamCount>& entries() {
   static const std::array<ParamEntry, kParamCount> table = {{
@@ -232,6 +232,18 @@ const std::array<ParamEntry, kParamCount>& entries() {
         {}},
        get_number<&Params::warm_start>,
        set_number<&Params::warm_start>},
+      {{"pressure_relaxation",
+        "",
+        "DFSPH: relaxation omega of the Jacobi pressure updates; below 1 is quieter at rest, "
+        "slower in flows",
+        ParamType::kNumber,
+        0.1,
+        1.0,
+        1.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pressure_relaxation>,
+       set_number<&Params::pressure_relaxation>},
       {{"velocity_damping",
         "1/s",
         "Linear drag zeta: every velocity decays as exp(-zeta dt) per step, for settling a scene "

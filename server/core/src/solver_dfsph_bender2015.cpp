@@ -62,9 +62,10 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   const float gain = density ? 1.0f / (dt * dt) : 1.0f / dt;
   const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
   // As SPlisHSPlasH's TimeStepDFSPH: only compression is corrected (residual clamped at 0)
-  // and the increments accumulate with omega = 1; a projected Jacobi that also lowered
-  // pressures diverged with omega = 1.
-  constexpr float omega = 1.0f;
+  // and the increments accumulate, k += omega dk (omega = pressure_relaxation, 1 by default
+  // as there); a projected Jacobi that also lowered pressures diverged with omega = 1. Below
+  // 1 the updates no longer overshoot, which is what keeps a fluid at rest moving (params.h).
+  const float omega = static_cast<float>(ctx.params.pressure_relaxation);
 
   // The walls' pressure (Adami 2012 eq. 27, in the units of k: p_b / rho0): the fluid's k
   // around each boundary particle, plus the hydrostatic head for the density solve (the
