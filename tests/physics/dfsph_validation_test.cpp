@@ -90,6 +90,22 @@ TEST(Dfsph, WarmStartSavesIterations) {
   EXPECT_LT(warm.err_sum / warm.steps, 0.0015);
 }
 
+// pressure_relaxation 0.5 (what the settled tank of hydrostatic_tank_test.cpp needs to come
+// to rest) keeps the dam break as accurate, at more iterations a step (measured over its
+// first 2 s: see the printed line).
+TEST(Dfsph, RelaxedPressureStaysAccurateAtMoreIterations) {
+  const DamBreak plain = dam_break(true, 2.0);
+  const DamBreak relaxed = dam_break(true, 2.0, R"(, "pressure_relaxation": 0.5)");
+  std::printf(
+      "[dam break dfsph] iterations/step omega 1: %.2f, 0.5: %.2f; density error %.4f%%, "
+      "%.4f%%\n",
+      plain.iters / plain.steps, relaxed.iters / relaxed.steps, 100 * plain.err_sum / plain.steps,
+      100 * relaxed.err_sum / relaxed.steps);
+  EXPECT_LT(relaxed.err_sum / relaxed.steps, 0.0015);
+  EXPECT_GT(relaxed.iters / relaxed.steps, plain.iters / plain.steps);
+  EXPECT_LT(relaxed.iters / relaxed.steps, 3 * plain.iters / plain.steps);
+}
+
 // 1 vs 2 threads bitwise equal, with enough particles (9600) that two threads are used.
 TEST(Dfsph, OneAndTwoThreadsHashEqual) {
   const auto hash = [](int threads) {

@@ -49,7 +49,8 @@ struct Params {
   double divergence_error_target = 0.001;  // [-] DFSPH average divergence error * dt target
   // [-] DFSPH: fraction (<= 0.5) of the last step's pressure both solves start from. 0 (cold
   // start) by default: 0.5 saves ~30% of the iterations in a small dam break and ~60% in a
-  // deep column, but leaves a settled tank ~3x noisier (6e-3 against 1.8e-3 m/s rms).
+  // deep column, but leaves a settled tank ~3x noisier (6e-3 against 1.8e-3 m/s rms after 3 s
+  // free with pressure_relaxation 1).
   double warm_start = 0.0;
   // [-] DFSPH: relaxation omega of the Jacobi pressure updates, k += omega dk. 1 (as in
   // SPlisHSPlasH) by default. With 1 the updates overshoot: at rest, where every step solves

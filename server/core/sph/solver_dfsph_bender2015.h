@@ -20,7 +20,8 @@
 // compression is corrected) and the pressure increments accumulate, k += omega dk, with omega
 // = pressure_relaxation (1 by default, as there). Its warm start keeps half the previous
 // pressure where the prediction compresses; here `warm_start` keeps that fraction everywhere
-// (see solve()), and the default is a cold start, measured ~3x quieter at rest than 0.5.
+// (see solve()), and the default is a cold start, measured ~3x quieter at rest than 0.5 (a
+// tank 3 s after its drag, omega 1).
 // Measured (issue #5, tests/physics): with the defaults ~16x WCSPH's step in a small dam break
 // at a mean density error below the 0.1% target. A settled 20-layer tank comes to rest (every
 // particle below 2e-3 m/s) only with pressure_relaxation below 1: with 1 the Jacobi updates

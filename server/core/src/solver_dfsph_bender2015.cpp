@@ -14,8 +14,8 @@ namespace {
 // neighbours than this (free surface, deficient kernel support) take no divergence solve.
 // Boundary particles count, as in SPlisHSPlasH: counting only fluid ones also left out the
 // layers next to the walls (about 19 fluid neighbours there): the settled tank of
-// tests/physics moved at 4.4e-3 m/s rms that way, 1.7e-3 this way (a 0.18 m tank: 1.9e-3,
-// 1.85e-3).
+// tests/physics, then run free for 3 s with omega = 1, moved at 4.4e-3 m/s rms that way,
+// 1.7e-3 this way (a 0.18 m tank: 1.9e-3, 1.85e-3).
 constexpr int kMinDensityIterations = 2;
 constexpr float kMinNeighborsForDivergence = 20.0f;
 }  // namespace
@@ -63,8 +63,9 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
   // As SPlisHSPlasH's TimeStepDFSPH: only compression is corrected (residual clamped at 0)
   // and the increments accumulate, k += omega dk (omega = pressure_relaxation, 1 by default
-  // as there); a projected Jacobi that also lowered pressures diverged with omega = 1. Below
-  // 1 the updates no longer overshoot, which is what keeps a fluid at rest moving (params.h).
+  // as there); a projected Jacobi that also lowered pressures diverged with omega = 1. With 1
+  // the updates overshoot, and that keeps a fluid at rest moving; at 0.5 they do not
+  // (params.h).
   const float omega = static_cast<float>(ctx.params.pressure_relaxation);
 
   // The walls' pressure (Adami 2012 eq. 27, in the units of k: p_b / rho0): the fluid's k
@@ -243,9 +244,9 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   // pressures, by seeding id (the slots were re-sorted since). Unlike SPlisHSPlasH, which keeps
   // half of it only where the prediction compresses, every particle keeps it: zeroing the
   // slightly expanded ones left a patchwork of pressures that kept a settled tank moving at
-  // 2.7e-2 m/s rms (6e-3 this way, 1.8e-3 with a cold start, the default). The divergence
-  // pressure scales as 1/dt, so it is carried as kv * dt; dt_prev_ is the step it came from,
-  // and the new dt is not known yet: use the last one.
+  // 2.7e-2 m/s rms (6e-3 this way, 1.8e-3 with a cold start, the default; 3 s free, omega 1). The
+  // divergence pressure scales as 1/dt, so it is carried as kv * dt; dt_prev_ is the step it came
+  // from, and the new dt is not known yet: use the last one.
   const float dt_guess = static_cast<float>(dt_prev_ > 0 ? dt_prev_ : p.time_step);
   const bool warm = p.warm_start > 0;
   const float warm_start = static_cast<float>(p.warm_start);
