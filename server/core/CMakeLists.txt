@@ -17,5 +17,9 @@ add_library(sph_core STATIC
 )
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_core PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json sph_build_flags)
-# sqrt without errno lets the force loops vectorise; nothing in the core reads errno.
-target_compile_options(sph_core PRIVATE -fno-math-errno)
+# sqrt without errno lets the force loops vectorise; nothing in the core reads errno. Without
+# trapping math the kernels' divisions and products may be computed where a lane does not need
+# them: GCC had sunk a division into one arm of a select, and without AVX-512's masked
+# division the whole force loop then stayed scalar (an AVX2 build ran ~5x slower). Nothing in
+# the core reads or traps floating-point exceptions.
+target_compile_options(sph_core PRIVATE -fno-math-errno -fno-trapping-math)

@@ -9,4 +9,6 @@ add_executable(sph_physics_tests
 target_link_libraries(sph_physics_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_physics_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
 target_include_directories(sph_physics_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-gtest_discover_tests(sph_physics_tests PROPERTIES LABELS physics TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+# TIMEOUT: the settled tanks take ~1 (WCSPH) and ~2 (DFSPH) minutes with AVX-512, 1.5 and 3.5
+# minutes in an AVX2 build; room for slower machines.
+gtest_discover_tests(sph_physics_tests PROPERTIES LABELS physics TIMEOUT 1800 DISCOVERY_TIMEOUT 60)
