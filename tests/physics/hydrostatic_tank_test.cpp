@@ -47,21 +47,20 @@ struct TankResult {
 };
 
 constexpr double kH = 0.4, kG = 9.81, kRho0 = 1000;
+constexpr double kW = 0.2, kS = 0.02;  // [m] tank width, particle spacing
 // Issue #5's bound on the speeds at rest, 1e-3 sqrt(g H) = 2e-3 m/s.
 const double kRestBound = 1e-3 * std::sqrt(kG * kH);
 constexpr double kQuietWindow = 5.0;  // [s] every particle below the bound for this long
 constexpr double kTimeLimit = 40.0;   // [s] of simulated time to get there
 
-// A tank kW wide at spacing kS: damped for 3 s, then left alone until every particle has
-// stayed below kRestBound for kQuietWindow (the pressure is averaged over that window), or
-// until kTimeLimit.
-TankResult settled_tank(const std::string& solver, const std::string& params, double kW = 0.2,
-                        double kS = 0.02) {
+// The tank: damped for 3 s, then left alone until every particle has stayed below kRestBound
+// for kQuietWindow (the pressure is averaged over that window), or until kTimeLimit.
+TankResult settled_tank(const std::string& solver, const std::string& params) {
   const std::string w = std::to_string(kW);
-  auto sim = sph::test::simulation(
-      sph::test::box_scene("0, 0, 0", w + ", 0.52, " + w, "0, 0, 0", w + ", 0.4, " + w,
-                           R"("solver": ")" + solver + R"(", "particle_spacing": )" +
-                               std::to_string(kS) + R"(, "expected_max_speed": 2.5, )" + params));
+  auto sim = sph::test::simulation(sph::test::box_scene(
+      "0, 0, 0", w + ", 0.52, " + w, "0, 0, 0", w + ", " + std::to_string(kH) + ", " + w,
+      R"("solver": ")" + solver + R"(", "particle_spacing": )" + std::to_string(kS) +
+          R"(, "expected_max_speed": 2.5, )" + params));
   const double h = sim->params().smoothing_length(), mass = sim->params().particle_mass();
 
   const std::vector<sph::ParamUpdate> damp = {{"velocity_damping", 5.0}};

@@ -191,10 +191,10 @@ void WallPressure::keep_gradients(const SolverContext& ctx, const ParticleState&
   join(thread_grads_, grad_start_, grads_);
 }
 
-void WallPressure::extrapolate_with_weights(const SolverContext& ctx, const float* v, float hydro,
-                                            float scale, std::vector<float>& q) const {
+void WallPressure::update_with_weights(const SolverContext& ctx, const float* v, float hydro,
+                                       std::vector<float>& applied,
+                                       std::vector<float>& change) const {
   const BoundaryModel& bm = *ctx.boundary;
-  q.assign(bm.size(), 0.0f);
   const long count = static_cast<long>(active_.size());
 #pragma omp parallel for num_threads(ctx.threads) schedule(static)
   for (long a = 0; a < count; ++a) {
@@ -203,8 +203,10 @@ void WallPressure::extrapolate_with_weights(const SolverContext& ctx, const floa
     for (uint32_t e = pair_start_[a]; e < pair_start_[a + 1]; ++e)
       sum += pairs_[e].w * v[pairs_[e].slot];
     const float value = sum + hydro * head_[a];
-    q[b] =
-        pair_start_[a + 1] > pair_start_[a] ? scale * std::max(0.0f, value) * bm.volume()[b] : 0.0f;
+    const float q =
+        pair_start_[a + 1] > pair_start_[a] ? std::max(0.0f, value) * bm.volume()[b] : 0.0f;
+    change[b] = q - applied[b];
+    applied[b] = q;
   }
 }
 

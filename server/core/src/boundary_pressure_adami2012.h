@@ -27,7 +27,7 @@ class WallPressure {
   // fluid once (the boundary grid's cells do not line up with the fluid's).
   // Given scratch (its hoods are left invalidated), for solvers that extrapolate many times a
   // step as DFSPH's iterations do, it also keeps each boundary particle's fluid neighbours
-  // with their weights and its hydrostatic head for extrapolate_with_weights(), and each
+  // with their weights and its hydrostatic head for update_with_weights(), and each
   // fluid particle's boundary neighbours with grad W for wall_gradient(); the positions and
   // densities must not change before the next prepare().
   void prepare(const SolverContext& ctx, const ParticleState& s, PassScratch* scratch = nullptr);
@@ -43,9 +43,14 @@ class WallPressure {
   void extrapolate(const SolverContext& ctx, const ParticleState& s, const float* v, float hydro,
                    float scale, std::vector<Neighborhood>& hoods, std::vector<float>& q) const;
 
-  // The same from the kept weights: v_b = sum_f W_bf v_f / sum_f W_bf + hydro * head_b.
-  void extrapolate_with_weights(const SolverContext& ctx, const float* v, float hydro, float scale,
-                                std::vector<float>& q) const;
+  // The same from the kept weights (scale 1), as an iterative solver needs it: the clamp makes
+  // q non-linear in v, so each update is applied as its change since the last. For every
+  // boundary particle near fluid: q_b = V_b max(0, sum_f W_bf v_f / sum_f W_bf + hydro head_b),
+  // change_b = q_b - applied_b, then applied_b = q_b. applied and change are by boundary slot,
+  // both zero (and sized) before a solve's first update; only the particles near fluid are
+  // written, the only ones wall_gradient() reads.
+  void update_with_weights(const SolverContext& ctx, const float* v, float hydro,
+                           std::vector<float>& applied, std::vector<float>& change) const;
 
   // sum_b q_b grad W_ib for fluid slot i, from the gradients kept by prepare(scratch).
   Gradient wall_gradient(size_t i, const float* q) const {

@@ -75,23 +75,17 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   // V_b k_b as applied so far in this solve, wall_dk_ the change.
   const bool walls = ctx.boundary != nullptr && ctx.boundary->size() > 0;
   const float hydro = density ? 1.0f / static_cast<float>(ctx.params.rest_density) : 0.0f;
-  if (walls) wall_k_.assign(ctx.boundary->size(), 0.0f);
+  if (walls) {
+    wall_k_.assign(ctx.boundary->size(), 0.0f);
+    wall_dk_.assign(ctx.boundary->size(), 0.0f);
+  }
 
   // Velocity update by the pressure increments dk (total the pressures after them): 2017
   // eq. (13)/(16), v_i -= dt (sum_j V_j (dk_i + dk_j) grad W_ij + dk_i sum_b V_b grad W_ib),
   // plus the walls' change, dt sum_b V_b dk_b grad W_ib.
   const auto apply = [&](const std::vector<float>& total) {
-    if (walls) {
-      wall_pressure_->extrapolate_with_weights(ctx, total.data(), hydro, 1.0f, wall_dk_);
-      const long nb = static_cast<long>(wall_dk_.size());
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
-      for (long b = 0; b < nb; ++b) {
-        const float now = wall_dk_[b];
-        wall_dk_[b] = now - wall_k_[b];
-        wall_k_[b] = now;
-      }
-    }
-    const float* wall_q = wall_dk_.data();  // after extrapolate_with_weights sized it
+    if (walls) wall_pressure_->update_with_weights(ctx, total.data(), hydro, wall_k_, wall_dk_);
+    const float* wall_q = wall_dk_.data();
     detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
                            [&](long i, const Neighborhood& nb) {
                              const float* x = nb.field(0);
