@@ -50,6 +50,7 @@ if(SPH_BUILD_TESTS)
 endif()
 
 add_subdirectory(server/core)
+add_subdirectory(server/runtime)
 add_subdirectory(server/scene_io)
 add_subdirectory(server/demo)
 # The dam-break validation tool needs only the core (and CLI11, header-only).

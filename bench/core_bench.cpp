@@ -3,13 +3,20 @@
 // threads follow OMP_NUM_THREADS.
 #include <benchmark/benchmark.h>
 
+#include <pthread.h>
+#include <sched.h>
+
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <string>
+#include <thread>
 
 #include <omp.h>
 
 #include "sph/neighbor_grid.h"
 #include "sph/neighborhood.h"
+#include "sph/runtime/openmp_startup.h"
 #include "sph/scene.h"
 #include "sph/simulation.h"
 
@@ -101,6 +108,59 @@ void BM_NeighborSearch(benchmark::State& state) {
   state.counters["neighbors"] = static_cast<double>(total) / static_cast<double>(n);
 }
 
+// A thread that keeps one core busy for as long as it lives: what a viewer, a build or a
+// browser beside the server does to it. Pinned to the first CPU this process may use, so
+// exactly one core is contended and the OpenMP team may use the others.
+class BusyCore {
+ public:
+  BusyCore() : thread_([this] { spin(); }) {}
+  ~BusyCore() {
+    stop_.store(true, std::memory_order_relaxed);
+    thread_.join();
+  }
+
+ private:
+  void spin() {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0) {
+      for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+        if (!CPU_ISSET(cpu, &allowed)) continue;
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(cpu, &one);
+        pthread_setaffinity_np(pthread_self(), sizeof(one), &one);
+        break;
+      }
+    }
+    while (!stop_.load(std::memory_order_relaxed)) {
+    }
+  }
+  std::atomic<bool> stop_{false};  // before thread_: the thread reads it from its first moment
+  std::thread thread_;
+};
+
+// The full step at a given thread count (range(1)), on a quiet machine or beside a BusyCore
+// (range(2) = 1). The issue-12 goal: contended, 2 threads at least as fast as 1.
+void BM_FullStepThreads(benchmark::State& state) {
+  auto sim =
+      sph::Simulation::create(lattice_scene(state.range(0)), static_cast<int>(state.range(1)));
+  if (!sim) {
+    state.SkipWithError(sim.error().message.c_str());
+    return;
+  }
+  auto& s = *sim.value();
+  s.step();
+  std::unique_ptr<BusyCore> busy;
+  if (state.range(2) != 0) busy = std::make_unique<BusyCore>();
+  for (auto _ : state) benchmark::DoNotOptimize(s.step());
+  busy.reset();
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(s.particles().size()));
+  state.counters["particles"] = static_cast<double>(s.particles().size());
+  state.counters["neighbors"] = s.last_stats().avg_neighbors;
+  state.counters["threads"] = s.threads();
+}
+
 }  // namespace
 
 // The issue's sizes: 10k, 30k, 100k and 300k particles, timed by the wall clock.
@@ -111,5 +171,21 @@ void lattice_sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_FullStep)->Apply(lattice_sizes);
 BENCHMARK(BM_NeighborSearch)->Apply(lattice_sizes);
+BENCHMARK(BM_FullStepThreads)
+    ->ArgNames({"particles", "threads", "busy_core"})
+    ->Args({100'000, 1, 0})
+    ->Args({100'000, 2, 0})
+    ->Args({100'000, 1, 1})
+    ->Args({100'000, 2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
-BENCHMARK_MAIN();
+// The benchmarks run with the start-up every program of ours has (passive OpenMP waiting).
+int main(int argc, char** argv) {
+  sph::runtime::prefer_passive_openmp(argv);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,6 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# main() for the test programs that run OpenMP loops: process start-up, then GoogleTest.
+add_library(sph_test_main STATIC test_main.cpp)
+target_link_libraries(sph_test_main PUBLIC GTest::gtest PRIVATE sph_runtime sph_build_flags)
+
 add_subdirectory(core)
 foreach(dir integration viewer physics)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

@@ -13,6 +13,7 @@
 #include "sph/client/control_client.h"
 #include "sph/protocol/frame_codec.h"
 #include "sph/protocol/reply_codec.h"
+#include "sph/runtime/openmp_startup.h"
 #include "sph/server/server.h"
 
 namespace {
@@ -172,4 +173,12 @@ BENCHMARK(BM_StepRate)->Arg(0)->Arg(4)->Arg(0)->Arg(4)->Iterations(1)->Unit(benc
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The benchmarks run with the start-up every program of ours has (passive OpenMP waiting).
+int main(int argc, char** argv) {
+  sph::runtime::prefer_passive_openmp(argv);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

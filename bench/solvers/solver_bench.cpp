@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sph/runtime/openmp_startup.h"
 #include "sph/scene.h"
 #include "sph/scene_files.h"
 #include "sph/simulation.h"
@@ -96,4 +97,12 @@ BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_relaxed, std::string("dfsph_be
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The benchmarks run with the start-up every program of ours has (passive OpenMP waiting).
+int main(int argc, char** argv) {
+  sph::runtime::prefer_passive_openmp(argv);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

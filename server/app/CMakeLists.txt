@@ -20,4 +20,4 @@ target_link_libraries(sph_server PUBLIC sph_protocol sph_scene_io cppzmq Threads
                       PRIVATE sph_build_flags)
 
 add_executable(sph-server main.cpp cli.cpp)
-target_link_libraries(sph-server PRIVATE sph_server CLI11::CLI11 sph_build_flags)
+target_link_libraries(sph-server PRIVATE sph_server sph_runtime CLI11::CLI11 sph_build_flags)

@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "cli.h"
+#include "sph/runtime/openmp_startup.h"
 #include "sph/server/server.h"
 
 namespace {
@@ -23,23 +24,14 @@ sigset_t block_stop_signals() {
   return set;
 }
 
-// OpenMP reads OMP_WAIT_POLICY once, when the program loads. A realtime-paced server sleeps
-// between steps, where spinning OpenMP workers would keep a core busy for nothing (and starve a
-// viewer on the same machine). Unless the user chose a policy, re-execute once with "passive".
-void prefer_passive_openmp_wait(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  setenv("OMP_WAIT_POLICY", "passive", 1);
-  execv("/proc/self/exe", argv);  // returns only on failure: then carry on as we are
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
+  sph::runtime::prefer_passive_openmp(argv);
   const sigset_t stop_signals = block_stop_signals();
   auto parsed = sph::server::parse_command_line(argc, argv);
   if (const int* code = std::get_if<int>(&parsed)) return *code;
   const auto& options = std::get<sph::server::ServerOptions>(parsed);
-  if (options.pace == sph::server::Pace::kRealtime) prefer_passive_openmp_wait(argv);
 
   sph::server::Logger log(options.log_level);
   auto server = sph::server::Server::open(options, log);

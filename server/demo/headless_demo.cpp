@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "sph/runtime/openmp_startup.h"
 #include "sph/scene_files.h"
 #include "sph/simulation.h"
 
@@ -81,6 +82,7 @@ void print_params_markdown() {
 }
 
 int main(int argc, char** argv) {
+  sph::runtime::prefer_passive_openmp(argv);
   Options opt;
   if (!parse(argc, argv, opt)) {
     std::fprintf(stderr,

@@ -7,24 +7,18 @@ add_executable(sph_core_tests
   physics_test.cpp
   determinism_test.cpp
 )
-target_link_libraries(sph_core_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
+target_link_libraries(sph_core_tests PRIVATE sph_core sph_scene_io sph_test_main sph_build_flags)
 target_compile_definitions(sph_core_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
 target_include_directories(sph_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # Each test is its own CTest entry; the long dam-break run gets a label of its own so the
 # sanitizer build can skip it.
-# Passive OpenMP waiting: a spinning barrier partner that the OS has descheduled (another
-# process on a 2-core machine) turns each step's barriers into time slices.
-gtest_discover_tests(sph_core_tests
-  PROPERTIES LABELS core ENVIRONMENT OMP_WAIT_POLICY=passive
-  DISCOVERY_TIMEOUT 60
-  )
+gtest_discover_tests(sph_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
 add_executable(sph_core_slow_tests dam_break_test.cpp)
-target_link_libraries(sph_core_slow_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
+target_link_libraries(sph_core_slow_tests PRIVATE sph_core sph_scene_io sph_test_main sph_build_flags)
 target_compile_definitions(sph_core_slow_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
 target_include_directories(sph_core_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS slow TIMEOUT 600
-  ENVIRONMENT OMP_WAIT_POLICY=passive DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS slow TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
 add_test(NAME readme_params_table
   COMMAND ${CMAKE_COMMAND} -DHEADLESS=$<TARGET_FILE:sph-headless> -DREADME=${PROJECT_SOURCE_DIR}/README.md

@@ -105,6 +105,15 @@ ServerProcess::ServerProcess(std::vector<std::string> args,
   }
 }
 
+bool ServerProcess::wait_for_output(const std::string& text, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (output_.find(text) == std::string::npos) {
+    if (stdout_fd_ < 0 || Clock::now() >= deadline) return false;
+    read_some(stdout_fd_, output_, std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
 ServerProcess::~ServerProcess() {
   if (pid_ > 0) {
     kill(pid_, SIGKILL);

@@ -29,6 +29,8 @@ class ServerProcess {
   const ServerEndpoints& endpoints() const { return endpoints_; }
   pid_t pid() const { return pid_; }
   const std::string& output() const { return output_; }
+  // Reads more of the server's output until it contains text or the timeout passes.
+  bool wait_for_output(const std::string& text, std::chrono::milliseconds timeout);
 
   // Sends sig and waits up to timeout; the exit status, or nullopt if it did not exit (it is
   // then killed). elapsed receives how long the exit took.

@@ -6,7 +6,7 @@ add_executable(sph_physics_tests
   dfsph_validation_test.cpp
   hydrostatic_tank_test.cpp
 )
-target_link_libraries(sph_physics_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
+target_link_libraries(sph_physics_tests PRIVATE sph_core sph_scene_io sph_test_main sph_build_flags)
 target_compile_definitions(sph_physics_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")
 target_include_directories(sph_physics_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # TIMEOUT: the settled tanks take ~1 (WCSPH) and ~2 (DFSPH) minutes with AVX-512, 1.5 and 3.5

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sph/params.h"
+#include "sph/runtime/openmp_startup.h"
 #include "sph/scene.h"
 #include "sph/simulation.h"
 
@@ -98,6 +99,7 @@ Measure measure(const sph::ParticleState& p, const Options& o, const Derived& d)
 }  // namespace
 
 int main(int argc, char** argv) {
+  sph::runtime::prefer_passive_openmp(argv);
   Options o;
   CLI::App app{"Dam break of a column a x 2a in a thin slab; prints T Z H rows"};
   app.add_option("--a", o.a, "Column width a [m]")->check(CLI::Range(0.01, 10.0));

@@ -15,6 +15,11 @@ using namespace std::chrono_literals;
 constexpr double kMaxPacingLagS = 0.1;
 // While paused, the loop still wakes for the next frame to publish; and at least this often.
 constexpr auto kMaxIdleWait = 100ms;
+// A realtime-paced run below this fraction of the wall clock for kSlowSeconds whole seconds
+// is reported (once) as unable to keep up; at kKeepsUpRatio or more it is keeping up again.
+constexpr double kSlowRatio = 0.95;
+constexpr double kKeepsUpRatio = 0.98;
+constexpr int kSlowSeconds = 3;
 
 std::string format_status(const SimState& s) {
   const StepStats& st = s.stats.step;
@@ -62,6 +67,7 @@ void SimLoop::run(const std::atomic<bool>& stop) {
     }
     const bool stepping = state_.run_state == wire::RunState_Stepping;
     const bool running = state_.run_state == wire::RunState_Running;
+    if (!running) ran_whole_tick_ = false;
     auto wake_at = next_publish_;
     if (running && options_.pace == Pace::kRealtime) {
       const auto due = next_step_due();
@@ -163,11 +169,41 @@ void SimLoop::tick_second(Clock::time_point now) {
   tick_wall_ = now;
   tick_steps_ = total_steps_;
   tick_sim_time_ = total_sim_time_;
+  check_keeping_up();
 
   const Simulation& sim = *state_.sim;
   handler_.emit_event(events_.stats_update(state_.stats, sim.step_count(), sim.time(),
                                            static_cast<uint32_t>(sim.particles().size())));
   if (options_.console && options_.batch_steps == 0) log_.status(format_status(state_));
+}
+
+void SimLoop::check_keeping_up() {
+  const bool measured = options_.pace == Pace::kRealtime && ran_whole_tick_;
+  ran_whole_tick_ = state_.run_state == wire::RunState_Running;
+  if (!measured) {
+    slow_seconds_ = 0;
+    return;
+  }
+  const double ratio = state_.stats.realtime_ratio;
+  if (ratio >= kKeepsUpRatio) {
+    slow_seconds_ = 0;
+    slow_reported_ = false;
+    return;
+  }
+  if (ratio >= kSlowRatio || ++slow_seconds_ < kSlowSeconds || slow_reported_) return;
+  slow_reported_ = true;
+  const Simulation& sim = *state_.sim;
+  char msg[512];
+  std::snprintf(msg, sizeof msg,
+                "cannot keep up with --pace realtime: %.2fx realtime (%.0f steps/s of %.3g ms, "
+                "%zu particles, solver %.*s); for 1x use fewer particles (a larger "
+                "particle_spacing), a larger time_step, solver pbf_macklin2013, more --threads, "
+                "or --pace max to run flat out",
+                ratio, state_.stats.steps_per_second, 1e3 * state_.stats.step.dt,
+                sim.particles().size(), static_cast<int>(solver_name(sim.params().solver).size()),
+                solver_name(sim.params().solver).data());
+  log_.warn(msg);
+  handler_.emit_event(events_.warning(wire::WarningCode_CannotKeepUp, msg, sim.step_count()));
 }
 
 void SimLoop::show_progress(Clock::time_point now) {

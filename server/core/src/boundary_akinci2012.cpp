@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "loop_schedule.h"
 #include "sph/solver_muller2003.h"
 
 namespace sph {
@@ -167,7 +168,7 @@ void BoundaryModel::enforce(double restitution, ParticleState& s, int threads) c
   if (obstacles_.empty()) return;
   const float e = static_cast<float>(restitution);
   const long n = static_cast<long>(s.size());
-#pragma omp parallel for num_threads(threads) schedule(static)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < n; ++i) {
     for (const Obstacle& o : obstacles_) {
       const double px = s.x[i], py = s.y[i], pz = s.z[i];

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "loop_schedule.h"
 #include "sph/boundary_akinci2012.h"
 #include "sph/kernel_cubic_monaghan1992.h"
 
@@ -34,7 +35,7 @@ void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s, Pas
   // thin slab, where most of them are far from any fluid.)
   fluid_cells_.assign(bgrid.cell_count(), 0);
   const long fluid = static_cast<long>(s.size());
-#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < fluid; ++i) {
     std::atomic_ref<uint8_t>(fluid_cells_[bgrid.cell_of(s.x[i], s.y[i], s.z[i])])
         .store(1, std::memory_order_relaxed);
@@ -50,7 +51,7 @@ void WallPressure::prepare(const SolverContext& ctx, const ParticleState& s, Pas
   }
   const long count = static_cast<long>(bm.size());
   cell_.resize(bm.size());
-#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long b = 0; b < count; ++b) {
     cell_[b] = reach_[b] != 0 ? grid.cell_of(bm.x()[b], bm.y()[b], bm.z()[b]) : UINT32_MAX;
   }
@@ -196,7 +197,7 @@ void WallPressure::update_with_weights(const SolverContext& ctx, const float* v,
                                        std::vector<float>& change) const {
   const BoundaryModel& bm = *ctx.boundary;
   const long count = static_cast<long>(active_.size());
-#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long a = 0; a < count; ++a) {
     const uint32_t b = active_[a];
     float sum = 0.0f;
@@ -224,7 +225,7 @@ void WallPressure::extrapolate(const SolverContext& ctx, const ParticleState& s,
 #pragma omp parallel num_threads(ctx.threads)
   {
     Neighborhood& hood = hoods[static_cast<size_t>(omp_get_thread_num())];
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long a = 0; a < count; ++a) {
       const uint32_t b = active_[a];
       const uint32_t cell = cell_[b];

@@ -14,6 +14,7 @@
 
 #include "sph/kernel_cubic_monaghan1992.h"
 
+#include "loop_schedule.h"
 #include "sph/boundary_akinci2012.h"
 #include "sph/neighborhood.h"
 #include "sph/params.h"
@@ -60,7 +61,7 @@ template <class Fn>
 SPH_SLOT_LOOP void fluid_slots(const SolverContext& ctx, long count, Neighborhood& nb,
                                std::initializer_list<const float*> fields, const Fn& shared) {
   const Fn fn = shared;
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < count; ++i) {
     const uint32_t cell = ctx.grid.cell_of_slot(i);
     if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
@@ -76,7 +77,7 @@ SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, const Part
                                             const float* boundary_extra, const Fn& shared) {
   const Fn fn = shared;
   const long count = static_cast<long>(s.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < count; ++i) {
     const uint32_t cell = ctx.grid.cell_of_slot(i);
     if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
@@ -249,7 +250,7 @@ inline double fixed_block_sum(const float* v, size_t n, int threads, std::vector
   const size_t blocks = (n + kBlock - 1) / kBlock;
   if (partial.size() < blocks) partial.resize(blocks);
   const long bc = static_cast<long>(blocks);
-#pragma omp parallel for num_threads(threads) schedule(static)
+#pragma omp parallel for num_threads(threads) schedule(dynamic)
   for (long b = 0; b < bc; ++b) {
     double sum = 0;
     const size_t end = std::min(n, static_cast<size_t>(b + 1) * kBlock);
@@ -265,7 +266,9 @@ inline double fixed_block_sum(const float* v, size_t n, int threads, std::vector
 inline float max_norm(const float* x, const float* y, const float* z, size_t n, int threads) {
   float m2 = 0.0f;
   const long count = static_cast<long>(n);
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : m2)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk) \
+    reduction(max                                                                          \
+              : m2)
   for (long i = 0; i < count; ++i) {
     const float v2 = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
     m2 = v2 > m2 ? v2 : m2;  // NaN compares false: ignored (the guard reports it)

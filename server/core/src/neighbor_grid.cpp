@@ -1,4 +1,5 @@
 #include "sph/neighbor_grid.h"
+#include "loop_schedule.h"
 
 #include <algorithm>
 #include <cmath>
@@ -64,7 +65,7 @@ void NeighborGrid::build(const float* x, const float* y, const float* z, size_t 
   // Bin: every particle's (clamped) cell. Independent per particle, so parallel.
   size_t clamped = 0;
   const long count = static_cast<long>(n);
-#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : clamped)
+#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk) reduction(+ : clamped)
   for (long i = 0; i < count; ++i) {
     bool c = false;
     const int cx = cell_coord(x[i], origin_[0], inv_cell_, nx_, c);

@@ -1,4 +1,5 @@
 #include "sph/simulation.h"
+#include "loop_schedule.h"
 
 #include <omp.h>
 
@@ -89,10 +90,10 @@ void Simulation::sort_by_cell() {
     const float* x = state_.x.data();
     const float* y = state_.y.data();
     const float* z = state_.z.data();
-#pragma omp parallel for num_threads(team) schedule(static) reduction(min           \
-                                                                      : lx, ly, lz) \
-    reduction(max                                                                   \
-              : hx, hy, hz)
+#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk) \
+    reduction(min                                                                       \
+              : lx, ly, lz) reduction(max                                               \
+                                      : hx, hy, hz)
     for (long i = 0; i < count; ++i) {
       // NaN fails every comparison and so widens nothing.
       lx = x[i] < lx ? x[i] : lx;
@@ -123,7 +124,7 @@ void Simulation::sort_by_cell() {
        {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz}) {
     const float* src = a->data();
     float* dst = scratch_f_.data();
-#pragma omp parallel for num_threads(team) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
     a->swap(scratch_f_);
   }
@@ -131,7 +132,7 @@ void Simulation::sort_by_cell() {
   {
     const uint32_t* src = state_.id.data();
     uint32_t* dst = scratch_u_.data();
-#pragma omp parallel for num_threads(team) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
     state_.id.swap(scratch_u_);
   }
@@ -155,7 +156,7 @@ const StepStats& Simulation::step() {
     // Linear drag dv/dt = -zeta v over the step, exactly: a settling aid, off by default.
     const float f = static_cast<float>(std::exp(-params_.velocity_damping * info.dt));
     const long count = static_cast<long>(state_.size());
-#pragma omp parallel for simd num_threads(team) schedule(static)
+#pragma omp parallel for simd num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < count; ++i) {
       state_.vx[i] *= f;
       state_.vy[i] *= f;
@@ -175,7 +176,7 @@ const StepStats& Simulation::step() {
   const size_t blocks = (n + kStatsBlock - 1) / kStatsBlock;
   block_stats_.resize(blocks);
   const long block_count = static_cast<long>(blocks);
-#pragma omp parallel for num_threads(team) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(dynamic)
   for (long b = 0; b < block_count; ++b) {
     block_stats_[b] = summarize_block(static_cast<size_t>(b) * kStatsBlock,
                                       std::min(n, static_cast<size_t>(b + 1) * kStatsBlock));

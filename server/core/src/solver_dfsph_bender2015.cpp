@@ -5,6 +5,7 @@
 
 #include "boundary_pressure_adami2012.h"
 #include "fluid_pass.h"
+#include "loop_schedule.h"
 #include "sph/kernel_cubic_monaghan1992.h"
 
 namespace sph {
@@ -117,7 +118,7 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
 
   // kk starts as step() left it: zero, or the warm start, which is applied first.
   if (ctx.params.warm_start > 0) {
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < count; ++i) dk_[i] = kk[i];
     apply(kk);
   }
@@ -163,7 +164,7 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
         it >= static_cast<int>(ctx.params.max_iterations)) {
       break;
     }
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < count; ++i) kk[i] += dk_[i];
     apply(kk);
     ++iterations;
@@ -245,7 +246,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   const bool warm = p.warm_start > 0;
   const float warm_start = static_cast<float>(p.warm_start);
   const bool from_last = warm && has_last_pressures_;
-#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < count; ++i) {
     const uint32_t id = s.id[i];
     const bool known = from_last && id < n;
@@ -305,7 +306,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
           dvz_[i] = dvz;
         });
   } else {
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < count; ++i) {
       s.ax[i] = np.gx, s.ay[i] = np.gy, s.az[i] = np.gz;
       dvx_[i] = dvy_[i] = dvz_[i] = 0.0f;
@@ -321,7 +322,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
       static_cast<float>(detail::adaptive_time_step(p, 0.0, v_max + a_max * p.time_step, a_max));
 
   // Predicted velocities v* = v + dt a_nonpressure (+ XSPH).
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < count; ++i) {
     s.vx[i] += s.ax[i] * dt + dvx_[i];
     s.vy[i] += s.ay[i] * dt + dvy_[i];
@@ -333,7 +334,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   info.density_iterations =
       solve(ctx, s, true, dt, kMinDensityIterations, p.density_error_target, residual);
   info.density_residual = residual;
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < count; ++i) {
     s.x[i] += s.vx[i] * dt;
     s.y[i] += s.vy[i] * dt;
@@ -347,7 +348,7 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
 
   // Keep this step's pressures for the next warm start (only when warm starting).
   if (warm) {
-#pragma omp parallel for num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < count; ++i) {
       const uint32_t id = s.id[i];
       if (id < n) {

@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include "loop_schedule.h"
 #include "sph/kernels.h"
 
 namespace sph {
@@ -37,7 +38,7 @@ uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels&
 #pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors)
   {
     Neighborhood& nb = hoods[omp_get_thread_num()];
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < n; ++i) {
       const uint32_t cell = ctx.grid.cell_of_slot(i);
       if (cell != nb.cell()) nb.gather(ctx.grid, cell, {s.x.data(), s.y.data(), s.z.data()});
@@ -83,7 +84,7 @@ void compute_accelerations(const SolverContext& ctx, const MullerKernels& k, Par
 #pragma omp parallel num_threads(ctx.threads)
   {
     Neighborhood& nb = hoods[omp_get_thread_num()];
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < n; ++i) {
       const uint32_t cell = ctx.grid.cell_of_slot(i);
       if (cell != nb.cell()) {
@@ -133,7 +134,7 @@ void compute_accelerations(const SolverContext& ctx, const MullerKernels& k, Par
 // Symplectic Euler: v += a dt, then x += v dt with the new velocity.
 void integrate_symplectic_euler(ParticleState& s, float dt, int threads) {
   const long n = static_cast<long>(s.size());
-#pragma omp parallel for simd num_threads(threads) schedule(static)
+#pragma omp parallel for simd num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < n; ++i) {
     s.vx[i] += s.ax[i] * dt;
     s.vy[i] += s.ay[i] * dt;
@@ -159,7 +160,7 @@ void apply_box_walls(const Box& domain, double restitution, ParticleState& s, in
     q = below ? lo : (above ? hi : q);
   };
   const long n = static_cast<long>(s.size());
-#pragma omp parallel for simd num_threads(threads) schedule(static)
+#pragma omp parallel for simd num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < n; ++i) {
     wall(s.x[i], s.vx[i], lx, hx);
     wall(s.y[i], s.vy[i], ly, hy);

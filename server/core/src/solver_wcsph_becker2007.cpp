@@ -5,6 +5,7 @@
 
 #include "boundary_pressure_adami2012.h"
 #include "fluid_pass.h"
+#include "loop_schedule.h"
 #include "sph/kernel_cubic_monaghan1992.h"
 
 namespace sph {
@@ -163,7 +164,7 @@ SolverStepInfo SolverWcsphBecker2007::step(const SolverContext& ctx, ParticleSta
 
   // Symplectic Euler, XSPH smoothing added to the new velocity.
   const long count = static_cast<long>(n);
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(static)
+#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < count; ++i) {
     s.vx[i] += s.ax[i] * dt + dvx_[i];
     s.vy[i] += s.ay[i] * dt + dvy_[i];

@@ -32,6 +32,7 @@ class SimLoop {
   void publish_frame();
   void tick_second(Clock::time_point now);
   void show_progress(Clock::time_point now);
+  void check_keeping_up();
   Clock::time_point next_step_due() const;
 
   const ServerOptions& options_;
@@ -54,6 +55,11 @@ class SimLoop {
   double tick_sim_time_ = 0;  // total_sim_time_ at the last tick
   uint64_t total_steps_ = 0;  // monotonic, unlike step_count() which Reset zeroes
   double total_sim_time_ = 0;
+  // Realtime pacing that falls behind: consecutive whole running seconds below kSlowRatio, and
+  // whether this stretch was already reported (re-armed once the run keeps up again).
+  int slow_seconds_ = 0;
+  bool slow_reported_ = false;
+  bool ran_whole_tick_ = false;  // running (not paused or stepping) since the last tick
   Clock::time_point start_wall_;
   Clock::time_point next_progress_;
 };
