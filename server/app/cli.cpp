@@ -1,9 +1,39 @@
 #include "cli.h"
 
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <cstdio>
 #include <map>
+#include <string>
 
 namespace sph::server {
+namespace {
+
+// Exit code of every usage or input error (README, "Exit codes").
+constexpr int kUsageError = 2;
+
+// "" when ep is an endpoint ZeroMQ can bind as we mean it, else why not. ZeroMQ itself
+// accepts a tcp port past 65535 and binds the port modulo 65536; we refuse it.
+std::string endpoint_problem(const std::string& ep) {
+  if (ep.rfind("ipc://", 0) == 0 || ep.rfind("inproc://", 0) == 0) return "";
+  if (ep.rfind("tcp://", 0) != 0) return "'" + ep + "' is not tcp://HOST:PORT, ipc:// or inproc://";
+  const size_t colon = ep.rfind(':');
+  const std::string port = colon > 5 ? ep.substr(colon + 1) : "";
+  if (colon <= 6 || port.empty()) return "'" + ep + "' has no :PORT";
+  if (port == "*") return "";
+  unsigned value = 0;
+  const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+  if (ec != std::errc() || end != port.data() + port.size() || value < 1 || value > 65535) {
+    return "'" + ep + "': port '" + port + "' is not 1..65535 or *";
+  }
+  return "";
+}
+
+CLI::Validator endpoint_check() {
+  return CLI::Validator(endpoint_problem, "ENDPOINT", "endpoint");
+}
+
+}  // namespace
 
 std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
   ServerOptions o;
@@ -11,12 +41,18 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
       "sph-server: runs an SPH scene headless and serves it over ZeroMQ.\n"
       "Frames (PUB), events (PUB) and control (ROUTER) each have their own endpoint; the\n"
       "defaults listen on the loopback only. A port of '*' picks a free one (the endpoints\n"
-      "bound are printed on stdout)."};
+      "bound are printed on stdout). Exit codes: 0 done, 2 usage or input error."};
   app.add_option("--scene", o.scene, "Scene name from the scene folder, or a path to a .json")
       ->capture_default_str();
-  app.add_option("--frames", o.frames_endpoint, "Frames PUB endpoint")->capture_default_str();
-  app.add_option("--events", o.events_endpoint, "Events PUB endpoint")->capture_default_str();
-  app.add_option("--control", o.control_endpoint, "Control ROUTER endpoint")->capture_default_str();
+  app.add_option("--frames", o.frames_endpoint, "Frames PUB endpoint")
+      ->check(endpoint_check())
+      ->capture_default_str();
+  app.add_option("--events", o.events_endpoint, "Events PUB endpoint")
+      ->check(endpoint_check())
+      ->capture_default_str();
+  app.add_option("--control", o.control_endpoint, "Control ROUTER endpoint")
+      ->check(endpoint_check())
+      ->capture_default_str();
   app.add_option("--publish-hz", o.publish_hz, "Frames published per second")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
@@ -26,29 +62,43 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
   app.add_flag("--paused", o.start_paused, "Start paused (Resume or Step to advance)");
   app.add_option("--steps", o.batch_steps,
                  "Batch mode: run N steps flat out (unless --pace is given), then exit 0")
-      ->check(CLI::PositiveNumber);
-  const std::map<std::string, Pace> paces{{"realtime", Pace::kRealtime}, {"max", Pace::kMax}};
-  auto* pace =
-      app.add_option("--pace", o.pace,
-                     "realtime: simulated time follows the wall clock; max: flat out")
-          ->transform(
-              CLI::CheckedTransformer(paces, CLI::ignore_case).description("{realtime,max}"))
-          ->default_str("realtime");
+      ->check(CLI::Validator(
+          [](const std::string& s) {
+            return s.find_first_not_of("0123456789") == std::string::npos &&
+                           s.find_first_not_of('0') != std::string::npos
+                       ? std::string()
+                       : "'" + s + "' is not a whole number of steps >= 1";
+          },
+          "N>=1", "steps"));
+  std::string pace_name = "realtime";
+  auto* pace = app.add_option("--pace", pace_name,
+                              "realtime: simulated time follows the wall clock; max: flat out")
+                   ->check(CLI::IsMember({"realtime", "max"}, CLI::ignore_case))
+                   ->capture_default_str();
   app.add_flag("--quantize", o.quantize,
                "Send positions and colours as 16-bit integers (half the frame size)");
   const std::map<std::string, LogLevel> levels{{"error", LogLevel::kError},
                                                {"warn", LogLevel::kWarn},
                                                {"info", LogLevel::kInfo},
                                                {"debug", LogLevel::kDebug}};
-  app.add_option("--log-level", o.log_level, "error, warn, info or debug")
-      ->transform(
-          CLI::CheckedTransformer(levels, CLI::ignore_case).description("{error,warn,info,debug}"))
-      ->default_str("info");
+  std::string level_name = "info";
+  app.add_option("--log-level", level_name, "error, warn, info or debug")
+      ->check(CLI::IsMember({"error", "warn", "info", "debug"}, CLI::ignore_case))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line: what and why. CLI11's own codes (105, 109, ...) are not ours to document.
+    std::fprintf(stderr, "sph-server: error: %s (see --help)\n", e.what());
+    return kUsageError;
   }
+  // IsMember with ignore_case has stored the matching choice's own spelling.
+  o.pace = pace_name == "max" ? Pace::kMax : Pace::kRealtime;
+  o.log_level = levels.at(level_name);
   if (o.batch_steps > 0 && pace->count() == 0) o.pace = Pace::kMax;
   return o;
 }

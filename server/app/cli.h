@@ -1,5 +1,5 @@
-// The sph-server command line (CLI11). Returns the options, or the exit code for --help and
-// for a usage error (CLI11 has printed the message).
+// The sph-server command line (CLI11). Returns the options, or the exit code: 0 after --help,
+// 2 after a usage error (one line on stderr has said what and why).
 #pragma once
 
 #include <variant>

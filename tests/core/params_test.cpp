@@ -98,6 +98,8 @@ TEST(Params, EveryErrorIsTypedNamesTheParameterAndChangesNothing) {
       {"number for a choice", {"solver", 1.0}, ErrorCode::kWrongType},
       {"unknown choice", {"solver", std::string("magic")}, ErrorCode::kInvalidValue},
       {"read-only", {"particle_mass", 0.01}, ErrorCode::kReadOnly},
+      {"fraction for a whole number", {"max_iterations", 2.5}, ErrorCode::kInvalidValue},
+      {"same name twice", {"viscosity", 4.0}, ErrorCode::kInvalidValue},
   };
   const Params base;
   for (const BadCase& c : cases) {
@@ -113,6 +115,17 @@ TEST(Params, EveryErrorIsTypedNamesTheParameterAndChangesNothing) {
   auto r = sph::apply_param_updates(base, std::vector<ParamUpdate>{{"viscosity", -1.0}});
   EXPECT_NE(r.error().message.find("-1"), std::string::npos) << r.error().message;
   EXPECT_NE(r.error().message.find("[0, 10000]"), std::string::npos) << r.error().message;
+  // Whole numbers are taken as they are, fractions are refused (not rounded).
+  auto whole = sph::apply_param_updates(base, std::vector<ParamUpdate>{{"max_iterations", 7.0}});
+  ASSERT_TRUE(whole.ok()) << whole.error().message;
+  EXPECT_EQ(whole.value().max_iterations, 7.0);
+  auto fraction = sph::apply_param_updates(base, std::vector<ParamUpdate>{{"max_iterations", 2.5}});
+  ASSERT_FALSE(fraction.ok());
+  EXPECT_NE(fraction.error().message.find("whole number"), std::string::npos);
+  auto twice = sph::apply_param_updates(
+      base, std::vector<ParamUpdate>{{"viscosity", 3.0}, {"viscosity", 4.0}});
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("twice"), std::string::npos) << twice.error().message;
 }
 
 }  // namespace

@@ -114,6 +114,19 @@ TEST(Scenes, BrokenScenesNameTheFieldAndWhy) {
   }
 }
 
+// A syntax error says where: line and column of the last character the parser read (the end
+// of the unexpected "max").
+TEST(Scenes, SyntaxErrorsGiveLineAndColumn) {
+  auto r = sph::parse_scene(
+      "{\n  \"name\": \"x\",\n  \"domain\": {\"min\": [0,0,0] \"max\": [1,1,1]}\n}", "syntax.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, sph::ErrorCode::kSceneError);
+  const std::string& m = r.error().message;
+  EXPECT_NE(m.find("syntax.json"), std::string::npos) << m;
+  EXPECT_NE(m.find("line 3, column 33: syntax error"), std::string::npos) << m;
+  EXPECT_EQ(m.find("json.exception"), std::string::npos) << m;
+}
+
 TEST(Scenes, FileErrorsNameTheFile) {
   auto missing = sph::load_scene_file("/nonexistent/dir/scene.json");
   ASSERT_FALSE(missing.ok());

@@ -1,5 +1,7 @@
 #include "commands.h"
 
+#include <algorithm>
+#include <array>
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
@@ -7,6 +9,8 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "exit_codes.h"
 #include "reply_json.h"
@@ -96,6 +100,19 @@ int cmd_hello(const GlobalOptions& g) {
   return ex.code;
 }
 
+// The registry's words for when a parameter applies, as the README's table has them.
+const char* mutability_text(wire::ParamMutability m) {
+  switch (m) {
+    case wire::ParamMutability_Live:
+      return "live";
+    case wire::ParamMutability_NeedsReset:
+      return "reset";
+    case wire::ParamMutability_ReadOnly:
+      return "read-only";
+  }
+  return "?";
+}
+
 int cmd_params(const GlobalOptions& g) {
   // Hello carries both declarations and current values: one round trip for the whole table.
   const Exchange ex =
@@ -103,8 +120,9 @@ int cmd_params(const GlobalOptions& g) {
   if (ex.code != kExitOk || g.json) return ex.code;
   const auto* h = ex.get()->body_as_HelloReply();
   if (!h || !h->params()) return ex.code;
-  std::printf("%-18s %-22s %-8s %-22s %-10s %s\n", "NAME", "VALUE", "UNIT", "RANGE", "CHANGE",
-              "DESCRIPTION");
+  // Rows first, then columns as wide as their widest cell: long names stay aligned.
+  std::vector<std::array<std::string, 6>> rows{
+      {"NAME", "VALUE", "UNIT", "RANGE", "WHEN", "DESCRIPTION"}};
   for (const wire::ParamDecl* d : *h->params()) {
     std::string value = "?";
     if (h->values()) {
@@ -112,20 +130,28 @@ int cmd_params(const GlobalOptions& g) {
         if (str(v->name()) == str(d->name())) value = param_value_text(*v);
       }
     }
-    char range[64] = "";
+    std::string range;
     if (d->type() == wire::ParamType_Choice && d->choices()) {
-      std::string c;
-      for (const auto* s : *d->choices()) {
-        if (!c.empty()) c += '|';
-        c += s->str();
-      }
-      std::snprintf(range, sizeof range, "%s", c.c_str());
-    } else {
-      std::snprintf(range, sizeof range, "[%g, %g]", d->min(), d->max());
+      for (const auto* c : *d->choices()) range += (range.empty() ? "" : "|") + c->str();
+    } else if (d->mutability() != wire::ParamMutability_ReadOnly) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "[%g, %g]", d->min(), d->max());
+      range = buf;
     }
-    std::printf("%-18s %-22s %-8s %-22s %-10s %s\n", str(d->name()).c_str(), value.c_str(),
-                str(d->unit()).c_str(), range, wire::EnumNameParamMutability(d->mutability()),
-                str(d->description()).c_str());
+    rows.push_back({str(d->name()), value, str(d->unit()), range, mutability_text(d->mutability()),
+                    str(d->description())});
+  }
+  std::array<size_t, 6> width{};
+  for (const auto& row : rows) {
+    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  }
+  for (const auto& row : rows) {
+    std::string line;
+    for (size_t c = 0; c + 1 < row.size(); ++c) {
+      line += row[c] + std::string(width[c] - row[c].size() + 2, ' ');
+    }
+    line += row.back();
+    std::printf("%s\n", line.c_str());
   }
   return ex.code;
 }
@@ -232,12 +258,17 @@ int cmd_status(const GlobalOptions& g) {
               s->sim_time(), s->particle_count(), wire::EnumNameColorField(s->color_field()),
               s->frames_published());
   if (const auto* st = s->stats()) {
+    // Rates only while it runs: paused, the last second's rate would describe the past.
+    if (s->run_state() == wire::RunState_Running) {
+      std::printf("%.0f steps/s (%.2fx realtime), ", st->steps_per_second(), st->realtime_ratio());
+    } else {
+      std::printf("not stepping; last ");
+    }
     std::printf(
-        "%.0f steps/s (%.2fx realtime), step %.2f ms, dt %g s, density error avg %.3f%% "
-        "max %.3f%%, max speed %.3f m/s, %.1f neighbours\n",
-        st->steps_per_second(), st->realtime_ratio(), st->step_ms(), st->dt(),
-        100 * st->avg_density_error(), 100 * st->max_density_error(), st->max_speed(),
-        st->avg_neighbors());
+        "step %.2f ms, dt %g s, density error avg %.3f%% max %.3f%%, max speed %.3f m/s, "
+        "%.1f neighbours\n",
+        st->step_ms(), st->dt(), 100 * st->avg_density_error(), 100 * st->max_density_error(),
+        st->max_speed(), st->avg_neighbors());
   }
   return ex.code;
 }

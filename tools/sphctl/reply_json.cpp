@@ -38,10 +38,12 @@ json decl_json(const wire::ParamDecl& d) {
 }
 
 bool parse_double(const std::string& s, double& out) {
-  // strtod accepts "nan" and "inf" too: the server is the one to reject them.
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return !s.empty() && end == s.c_str() + s.size();
+  // Decimal and exponent notation only: strtod would also take hex ("0x10" as 16) and
+  // locale-dependent forms. "nan" and "inf" pass: the server is the one to reject them.
+  const char* begin = s.data() + (!s.empty() && s[0] == '+' ? 1 : 0);
+  const char* end = s.data() + s.size();
+  const auto [stop, ec] = std::from_chars(begin, end, out, std::chars_format::general);
+  return begin != end && ec == std::errc() && stop == end;
 }
 
 }  // namespace

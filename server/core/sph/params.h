@@ -94,6 +94,7 @@ struct ParamDecl {
   ParamValue default_value;
   ParamMutability mutability;
   std::span<const std::string_view> choices;  // kChoice only
+  bool whole = false;  // kNumber only: the value must be a whole number (an iteration count)
 };
 
 std::string_view param_type_name(ParamType type);
@@ -114,7 +115,8 @@ struct ParamUpdate {
 
 // Validates the whole batch against the registry and returns base with every update applied,
 // or the first error (naming the parameter, the value and the allowed range). All-or-nothing:
-// on error nothing is applied. Read-only parameters are rejected with kReadOnly.
+// on error nothing is applied. Read-only parameters are rejected with kReadOnly, a fraction
+// for a whole-number parameter and a name given twice in one batch with kInvalidValue.
 Result<Params> apply_param_updates(const Params& base, std::span<const ParamUpdate> updates);
 
 // True when going from a to b changes a parameter declared kNeedsReset.

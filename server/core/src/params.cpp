@@ -218,9 +218,10 @@ const std::array<ParamEntry, kParamCount>& entries() {
         1000.0,
         100.0,
         ParamMutability::kLive,
-        {}},
+        {},
+        /*whole=*/true},
        get_number<&Params::max_iterations>,
-       [](Params& p, const ParamValue& v) { p.max_iterations = std::round(std::get<double>(v)); }},
+       set_number<&Params::max_iterations>},
       {{"warm_start",
         "",
         "DFSPH: fraction of the last step's pressure the solves start from; 0 = cold start",
@@ -343,6 +344,10 @@ Status check_number(const ParamDecl& d, double v, const char* component) {
     return param_error(ErrorCode::kOutOfRange, d,
                        "value " + format_number(v) + where + " is outside " + range_text(d));
   }
+  if (d.whole && v != std::floor(v)) {
+    return param_error(ErrorCode::kInvalidValue, d,
+                       "value " + format_number(v) + " is not a whole number");
+  }
   return Ok{};
 }
 
@@ -451,6 +456,13 @@ Result<Params> apply_param_updates(const Params& base, std::span<const ParamUpda
       return param_error(ErrorCode::kReadOnly, e->decl, "is derived and cannot be set");
     }
     if (auto s = validate(e->decl, u.value); !s) return s.error();
+    // Which of two values was meant is the client's to say, not ours to guess.
+    for (const ParamUpdate& earlier : updates) {
+      if (&earlier == &u) break;
+      if (earlier.name == u.name) {
+        return param_error(ErrorCode::kInvalidValue, e->decl, "is given twice in one batch");
+      }
+    }
     e->set(out, u.value);
   }
   return out;

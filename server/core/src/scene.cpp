@@ -154,10 +154,27 @@ bool Region::contains(double x, double y, double z, double margin) const {
   return dx * dx + dy * dy + dz * dz <= r * r;
 }
 
+namespace {
+
+// "line L, column C: <what the parser expected>" for a JSON syntax error: nlohmann's what()
+// without its "[json.exception.parse_error.101] parse error at " prefix. The position is that
+// of the last character the parser read (the end of an unexpected token).
+std::string syntax_error_text(const json::parse_error& e) {
+  const std::string what = e.what();
+  const size_t at = what.find(" at line ");
+  return at == std::string::npos ? what : what.substr(at + 4);
+}
+
+}  // namespace
+
 Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
   SceneReader r{std::string(source)};
-  json j = json::parse(json_text.begin(), json_text.end(), nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return r.fail("(document)", "not valid JSON");
+  json j;
+  try {
+    j = json::parse(json_text.begin(), json_text.end());
+  } catch (const json::parse_error& e) {
+    return r.fail("(document)", "not valid JSON: " + syntax_error_text(e));
+  }
   if (!j.is_object()) return r.fail("(document)", "expected a JSON object");
   if (auto s = r.check_keys(
           j, "", {"name", "description", "notes", "domain", "blocks", "obstacles", "params"});

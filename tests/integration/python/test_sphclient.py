@@ -9,7 +9,7 @@ import unittest
 
 import numpy as np
 
-from sphclient import Client, ServerError, Timeout
+from sphclient import Client, ParamError, ServerError, Timeout
 
 SERVER = os.environ["SPH_SERVER_EXE"]
 EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools", "python",
@@ -72,6 +72,16 @@ class ClientTest(unittest.TestCase):
                 with self.assertRaises(ServerError) as e:
                     c.set(**kw)
                 self.assertEqual(e.exception.name, name)
+            # Values that cannot go on the wire: a typed error before anything is sent, and
+            # the batch's valid part is not applied either.
+            before = c.get("viscosity")["viscosity"]
+            for bad in [(0, 1), (0, "x", 0), None, {"x": 1}]:
+                with self.assertRaises(ParamError) as e:
+                    c.set(viscosity=before + 1, gravity=bad)
+                self.assertEqual(e.exception.name, "WRONG_TYPE")
+                self.assertEqual(e.exception.field, "gravity")
+                self.assertIn("gravity", str(e.exception))
+            self.assertEqual(c.get("viscosity")["viscosity"], before)
             with self.assertRaises(ServerError) as e:
                 c.hello(major=99)
             self.assertEqual(e.exception.name, "UNSUPPORTED_VERSION")

@@ -3,6 +3,6 @@
 Needs Debian's python3-zmq, python3-flatbuffers and python3-numpy, and the flatc-generated
 ``sph.wire`` modules on PYTHONPATH (``<build>/python``, made by the build).
 """
-from .client import Client, Frame, ServerError, Timeout, ERROR_NAMES
+from .client import Client, Frame, ParamError, ServerError, Timeout, ERROR_NAMES
 
-__all__ = ["Client", "Frame", "ServerError", "Timeout", "ERROR_NAMES"]
+__all__ = ["Client", "Frame", "ParamError", "ServerError", "Timeout", "ERROR_NAMES"]

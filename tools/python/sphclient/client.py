@@ -33,6 +33,32 @@ class ServerError(Exception):
         super().__init__("%s: %s" % (self.name, message))
 
 
+class ParamError(ServerError, ValueError):
+    """A value that cannot go on the wire (a vector without 3 numbers, a number that is not
+    one), raised before anything is sent. .name is WRONG_TYPE, as the server would say."""
+
+    def __init__(self, name, message):
+        super().__init__(ErrorCode.ErrorCode.WRONG_TYPE,
+                         "parameter '%s': %s" % (name, message), name)
+
+
+def _wire_value(name, v):
+    """(kind, value) for one parameter value: text, a 3-vector of floats, or a float."""
+    if isinstance(v, str):
+        return "text", v
+    if isinstance(v, (tuple, list, np.ndarray)):
+        if len(v) != 3:
+            raise ParamError(name, "a vector needs 3 numbers, got %d" % len(v))
+        try:
+            return "vector", tuple(float(c) for c in v)
+        except (TypeError, ValueError):
+            raise ParamError(name, "a vector needs 3 numbers, got %r" % (v,)) from None
+    try:
+        return "number", float(v)
+    except (TypeError, ValueError):
+        raise ParamError(name, "expects a number, 3 numbers or text, got %r" % (v,)) from None
+
+
 class Timeout(Exception):
     """No reply within the timeout (the request socket was closed and reopened)."""
 
@@ -227,22 +253,25 @@ class Client:
 
     def set(self, **values):
         """Sets parameters in one all-or-nothing batch; returns the effective values."""
+        # Every value is checked before anything is built or sent: all-or-nothing here too.
+        wire = [(name,) + _wire_value(name, v) for name, v in values.items()]
+
         def build(b):
             offs = []
-            for name, v in values.items():
+            for name, kind, v in wire:
                 n = b.CreateString(name)
-                text = b.CreateString(v) if isinstance(v, str) else None
+                text = b.CreateString(v) if kind == "text" else None
                 ParamValue.Start(b)
                 ParamValue.AddName(b, n)
-                if isinstance(v, str):
+                if kind == "text":
                     ParamValue.AddType(b, ParamType.ParamType.Choice)
                     ParamValue.AddText(b, text)
-                elif isinstance(v, (tuple, list)):
+                elif kind == "vector":
                     ParamValue.AddType(b, ParamType.ParamType.Vector3)
-                    ParamValue.AddVector(b, Vec3d.CreateVec3d(b, *map(float, v)))
+                    ParamValue.AddVector(b, Vec3d.CreateVec3d(b, *v))
                 else:
                     ParamValue.AddType(b, ParamType.ParamType.Number)
-                    ParamValue.AddNumber(b, float(v))
+                    ParamValue.AddNumber(b, v)
                 offs.append(ParamValue.End(b))
             vec = _offset_vector(b, SetParams.StartValuesVector, offs)
             SetParams.Start(b)

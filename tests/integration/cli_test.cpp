@@ -1,0 +1,88 @@
+// A new user's first hour at the command line: every usage error of sph-server is one line
+// saying what and why, with exit code 2; sphctl's tables and values say what they mean.
+#include <sstream>
+
+#include "test_session.h"
+
+namespace sph::test {
+namespace {
+
+struct UsageCase {
+  std::vector<std::string> args;
+  std::string says;  // what the one line must contain
+};
+
+TEST(ServerCli, UsageErrorsAreOneLineAndExitTwo) {
+  const std::vector<UsageCase> cases = {
+      {{"--frames", "tcp://127.0.0.1:99999"}, "port '99999' is not 1..65535"},
+      {{"--control", "tcp://127.0.0.1"}, "has no :PORT"},
+      {{"--events", "udp://x:1"}, "is not tcp://HOST:PORT"},
+      {{"--steps", "0"}, "'0' is not a whole number of steps >= 1"},
+      {{"--steps", "2.5"}, "'2.5' is not a whole number"},
+      {{"--pace", "slow"}, "slow not in {realtime,max}"},
+      {{"--log-level", "loud"}, "loud not in {error,warn,info,debug}"},
+      {{"--no-such-flag"}, "--no-such-flag"},
+  };
+  for (const UsageCase& c : cases) {
+    std::vector<std::string> argv{SPH_SERVER_EXE, "--scene", "tiny"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    std::string out;
+    const auto rc = run_program(argv, 10000ms, &out);
+    ASSERT_TRUE(rc.has_value()) << c.args[0] << " hung";
+    EXPECT_EQ(*rc, 2) << c.args[0] << ": " << out;
+    EXPECT_NE(out.find(c.says), std::string::npos) << out;
+    EXPECT_EQ(out.find("1.79769"), std::string::npos) << "DBL_MAX in the message: " << out;
+    EXPECT_EQ(out.find("->"), std::string::npos) << "CLI11's internal map: " << out;
+    // One line: the message and its newline, nothing else.
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+    EXPECT_EQ(out.rfind("sph-server: error: ", 0), 0u) << out;
+  }
+  std::string help;
+  EXPECT_EQ(run_program({SPH_SERVER_EXE, "--help"}, 10000ms, &help), 0);
+  EXPECT_NE(help.find("Exit codes"), std::string::npos) << help;
+}
+
+TEST(Sphctl, ParamsTableIsAlignedAndSaysWhenAParameterApplies) {
+  ServerProcess server(tiny_args({"--paused"}));
+  ASSERT_TRUE(server.ok()) << server.output();
+  const auto& ep = server.endpoints();
+  auto ctl = [&](std::vector<std::string> args, std::string* out) {
+    std::vector<std::string> argv{SPH_CTL_EXE, "--control", ep.control, "--timeout", "5000"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return run_program(argv, 15000ms, out).value_or(-1);
+  };
+  std::string out;
+  ASSERT_EQ(ctl({"params"}, &out), 0) << out;
+  std::istringstream lines(out);
+  std::string header, line;
+  std::getline(lines, header);
+  const size_t when = header.find("WHEN");
+  ASSERT_NE(when, std::string::npos) << header;
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    // Every row's WHEN cell starts under the header's, long names included.
+    const std::string cell = line.substr(when, line.find(' ', when) - when);
+    EXPECT_TRUE(cell == "live" || cell == "reset" || cell == "read-only") << line;
+    if (line.rfind("particle_spacing ", 0) == 0) {
+      EXPECT_EQ(cell, "reset") << line;
+    }
+    if (line.rfind("negative_pressure_scale ", 0) == 0) {
+      EXPECT_EQ(cell, "live") << line;
+    }
+  }
+  EXPECT_GT(rows, 20);
+  EXPECT_EQ(out.find("NeedsReset"), std::string::npos) << out;
+
+  // Hexadecimal is not a number here (strtod would have read 0x10 as 16).
+  EXPECT_EQ(ctl({"set", "viscosity=0x10"}, &out), 10 + wire::ErrorCode_WRONG_TYPE) << out;
+  EXPECT_EQ(ctl({"set", "viscosity=1.5e1"}, &out), 0) << out;
+  EXPECT_NE(out.find("viscosity = 15"), std::string::npos) << out;
+  // Paused, status reports no rate from a second that is over.
+  ASSERT_EQ(ctl({"status"}, &out), 0) << out;
+  EXPECT_NE(out.find("not stepping"), std::string::npos) << out;
+  EXPECT_EQ(out.find("steps/s"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace sph::test
