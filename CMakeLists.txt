@@ -50,11 +50,11 @@ if(SPH_BUILD_TESTS)
 endif()
 
 add_subdirectory(server/core)
+find_package(CLI11 REQUIRED)
 add_subdirectory(server/runtime)
 add_subdirectory(server/scene_io)
 add_subdirectory(server/demo)
 # The dam-break validation tool needs only the core (and CLI11, header-only).
-find_package(CLI11 REQUIRED)
 add_subdirectory(tools/dam_break)
 
 if(SPH_BUILD_SERVER)

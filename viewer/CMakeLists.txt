@@ -73,7 +73,7 @@ add_executable(sph-viewer
   src/screenshot.cpp
 )
 target_link_libraries(sph-viewer PRIVATE
-  sph_viewer_net sph_viewer_glad glfw glm::glm CLI11::CLI11 PkgConfig::SPH_IMGUI ${CMAKE_DL_LIBS}
+  sph_viewer_net sph_runtime sph_viewer_glad glfw glm::glm CLI11::CLI11 PkgConfig::SPH_IMGUI ${CMAKE_DL_LIBS}
   sph_build_flags)
 target_compile_definitions(sph-viewer PRIVATE
   SPH_VIEWER_SOURCE_SHADER_DIR="${SPH_SHADER_DIR}" GLFW_INCLUDE_NONE)

@@ -2,15 +2,13 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
-#include <cstdio>
 #include <map>
 #include <string>
 
+#include "sph/runtime/cli_exit.h"
+
 namespace sph::server {
 namespace {
-
-// Exit code of every usage or input error (README, "Exit codes").
-constexpr int kUsageError = 2;
 
 // "" when ep is an endpoint ZeroMQ can bind as we mean it, else why not. ZeroMQ itself
 // accepts a tcp port past 65535 and binds the port modulo 65536; we refuse it.
@@ -87,14 +85,8 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
       ->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // One line: what and why. CLI11's own codes (105, 109, ...) are not ours to document.
-    std::fprintf(stderr, "sph-server: error: %s (see --help)\n", e.what());
-    return kUsageError;
+    return runtime::exit_for_parse_error(app, e, "sph-server");
   }
   // IsMember with ignore_case has stored the matching choice's own spelling.
   o.pace = pace_name == "max" ? Pace::kMax : Pace::kRealtime;

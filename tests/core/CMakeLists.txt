@@ -20,7 +20,7 @@ target_compile_definitions(sph_core_slow_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH
 target_include_directories(sph_core_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(sph_core_slow_tests PROPERTIES LABELS slow TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
-add_test(NAME readme_params_table
-  COMMAND ${CMAKE_COMMAND} -DHEADLESS=$<TARGET_FILE:sph-headless> -DREADME=${PROJECT_SOURCE_DIR}/README.md
+add_test(NAME docs_params_table
+  COMMAND ${CMAKE_COMMAND} -DHEADLESS=$<TARGET_FILE:sph-headless> -DREADME=${PROJECT_SOURCE_DIR}/docs/parameters.md
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_params.cmake)
-set_tests_properties(readme_params_table PROPERTIES LABELS core)
+set_tests_properties(docs_params_table PROPERTIES LABELS core)

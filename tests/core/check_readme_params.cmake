@@ -1,5 +1,5 @@
-# The README's parameter table must be the one the registry prints (sph-headless
-# --params-markdown). Run with -DHEADLESS=<exe> -DREADME=<README.md>.
+# The parameter table of docs/parameters.md must be the one the registry prints (sph-headless
+# --params-markdown). Run with -DHEADLESS=<exe> -DREADME=<docs/parameters.md>.
 execute_process(COMMAND ${HEADLESS} --params-markdown OUTPUT_VARIABLE expected RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "sph-headless --params-markdown failed: ${rc}")
@@ -9,13 +9,13 @@ set(marker "<!-- params:begin -->\n")
 string(FIND "${readme}" "${marker}" begin)
 string(FIND "${readme}" "<!-- params:end -->" end)
 if(begin EQUAL -1 OR end EQUAL -1)
-  message(FATAL_ERROR "README.md lacks the <!-- params:begin/end --> markers")
+  message(FATAL_ERROR "${README} lacks the <!-- params:begin/end --> markers")
 endif()
 string(LENGTH "${marker}" marker_length)
 math(EXPR begin "${begin} + ${marker_length}")
 math(EXPR len "${end} - ${begin}")
 string(SUBSTRING "${readme}" ${begin} ${len} actual)
 if(NOT actual STREQUAL expected)
-  message(FATAL_ERROR "README parameter table is out of date; regenerate it with\n"
+  message(FATAL_ERROR "${README}: the parameter table is out of date; regenerate it with\n"
                       "  sph-headless --params-markdown\nexpected:\n${expected}\nactual:\n${actual}")
 endif()

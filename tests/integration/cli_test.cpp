@@ -37,6 +37,11 @@ TEST(ServerCli, UsageErrorsAreOneLineAndExitTwo) {
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
     EXPECT_EQ(out.rfind("sph-server: error: ", 0), 0u) << out;
   }
+  // sphctl ends a usage error the same way.
+  std::string out;
+  EXPECT_EQ(run_program({SPH_CTL_EXE, "--timeout", "many", "status"}, 10000ms, &out), 2) << out;
+  EXPECT_EQ(out.rfind("sphctl: error: --timeout", 0), 0u) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   std::string help;
   EXPECT_EQ(run_program({SPH_SERVER_EXE, "--help"}, 10000ms, &help), 0);
   EXPECT_NE(help.find("Exit codes"), std::string::npos) << help;

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sph/params.h"
+#include "sph/runtime/cli_exit.h"
 #include "sph/runtime/openmp_startup.h"
 #include "sph/scene.h"
 #include "sph/simulation.h"
@@ -113,18 +114,22 @@ int main(int argc, char** argv) {
   app.add_option("--layers", o.layers, "Slab depth in spacings")->check(CLI::Range(1, 64));
   app.add_option("--alpha", o.alpha, "Artificial-viscosity alpha behind mu = rho0 alpha h c / 10")
       ->check(CLI::Range(0.0, 1.0));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return sph::runtime::exit_for_parse_error(app, e, "sph-dam-break");
+  }
 
   const Derived d = derive(o);
   auto scene = sph::parse_scene(scene_json(o, d), "dam_break_validation");
   if (!scene) {
-    std::fprintf(stderr, "scene: %s\n", scene.error().message.c_str());
-    return 1;
+    std::fprintf(stderr, "sph-dam-break: error: %s\n", scene.error().message.c_str());
+    return sph::runtime::kExitUsage;
   }
   auto created = sph::Simulation::create(scene.value(), o.threads);
   if (!created) {
-    std::fprintf(stderr, "simulation: %s\n", created.error().message.c_str());
-    return 1;
+    std::fprintf(stderr, "sph-dam-break: error: %s\n", created.error().message.c_str());
+    return sph::runtime::kExitUsage;
   }
   sph::Simulation& sim = *created.value();
 

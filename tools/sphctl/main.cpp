@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "exit_codes.h"
+#include "sph/runtime/cli_exit.h"
 
 int main(int argc, char** argv) {
   using namespace sph::ctl;
@@ -72,8 +73,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
+    return sph::runtime::exit_for_parse_error(app, e, "sphctl");
   }
   return rc;
 }

@@ -1,4 +1,5 @@
 #include "options.h"
+#include "sph/runtime/cli_exit.h"
 
 #include <CLI/CLI.hpp>
 
@@ -47,7 +48,7 @@ std::optional<int> parse_options(int argc, char** argv, Options* o) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return runtime::exit_for_parse_error(app, e, "sph-viewer");
   }
   if (!server.empty()) {
     if (frames->count() == 0) o->endpoints.frames = "tcp://" + server + ":5555";
