@@ -1,4 +1,4 @@
-# The wire schema: flatc generates C++ headers (target sph_wire) and Python modules (target
+# The wire contract: flatc generates C++ headers (target sph_wire) and Python modules (target
 # sph_wire_python) into the build tree at build time; nothing generated is committed.
 find_package(FlatBuffers REQUIRED CONFIG)
 
@@ -42,3 +42,7 @@ add_custom_command(
   COMMENT "flatc: Python wire modules"
   VERBATIM)
 add_custom_target(sph_wire_python ALL DEPENDS ${SPH_WIRE_PYTHON_STAMP})
+
+# The C++ side of the contract (codecs, limits, the control client), next to the schema it
+# implements: every C++ program that speaks the protocol links it.
+add_subdirectory(cpp)

@@ -1,4 +1,3 @@
-# Clients of sph-server: the C++ client library, sphctl and the Python package.
-find_package(cppzmq REQUIRED)
-add_subdirectory(client)
+# Clients of sph-server: sphctl (the C++ client library is sph_client in schema/cpp) and the
+# Python package.
 add_subdirectory(sphctl)

@@ -3,7 +3,6 @@
 find_package(glfw3 3.3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(cppzmq REQUIRED)
-find_package(FlatBuffers REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -23,40 +22,12 @@ add_library(sph_viewer_glad STATIC ${SPH_GLAD_DIR}/src/gl.c)
 target_include_directories(sph_viewer_glad SYSTEM PUBLIC ${SPH_GLAD_DIR}/include)
 set_target_properties(sph_viewer_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# Wire headers: the server's sph_wire target when it exists, else flatc into our own build dir.
-if(TARGET sph_wire)
-  set(SPH_VIEWER_WIRE sph_wire)
-else()
-  set(SPH_VIEWER_WIRE_DIR ${CMAKE_CURRENT_BINARY_DIR}/wire)
-  set(SPH_VIEWER_SCHEMAS common frame event control_request control_reply)
-  set(SPH_VIEWER_WIRE_HEADERS "")
-  set(SPH_VIEWER_WIRE_FBS "")
-  foreach(s ${SPH_VIEWER_SCHEMAS})
-    list(APPEND SPH_VIEWER_WIRE_HEADERS ${SPH_VIEWER_WIRE_DIR}/${s}_generated.h)
-    list(APPEND SPH_VIEWER_WIRE_FBS ${CMAKE_CURRENT_SOURCE_DIR}/../schema/${s}.fbs)
-  endforeach()
-  add_custom_command(
-    OUTPUT ${SPH_VIEWER_WIRE_HEADERS}
-    COMMAND flatbuffers::flatc --cpp -o ${SPH_VIEWER_WIRE_DIR} ${SPH_VIEWER_WIRE_FBS}
-    DEPENDS ${SPH_VIEWER_WIRE_FBS}
-    COMMENT "Generating the viewer's C++ wire headers with flatc"
-    VERBATIM)
-  add_custom_target(sph_viewer_wire_gen DEPENDS ${SPH_VIEWER_WIRE_HEADERS})
-  add_library(sph_viewer_wire INTERFACE)
-  add_dependencies(sph_viewer_wire sph_viewer_wire_gen)
-  target_include_directories(sph_viewer_wire SYSTEM INTERFACE ${SPH_VIEWER_WIRE_DIR})
-  target_link_libraries(sph_viewer_wire INTERFACE flatbuffers::flatbuffers)
-  set(SPH_VIEWER_WIRE sph_viewer_wire)
-endif()
-
-# The protocol half (no GL): decoding and verifying buffers, the network thread. Tests link it too.
-add_library(sph_viewer_net STATIC
-  src/protocol.cpp
-  src/net_client.cpp
-)
+# The network thread (no GL). Decoding and verifying is sph_protocol's, the one C++ protocol
+# library (schema/cpp), which also tells us where flatc put the generated headers.
+add_library(sph_viewer_net STATIC src/net_client.cpp)
 target_include_directories(sph_viewer_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sph_viewer_net
-  PUBLIC ${SPH_VIEWER_WIRE} cppzmq Threads::Threads
+  PUBLIC sph_protocol cppzmq Threads::Threads
   PRIVATE sph_build_flags)
 
 add_executable(sph-viewer

@@ -11,8 +11,10 @@
 #include <thread>
 
 #include "sph/client/control_client.h"
-#include "sph/protocol/frame_codec.h"
+#include "sph/codec/frame_codec.h"
+#include "sph/protocol/clock.h"
 #include "sph/protocol/reply_codec.h"
+#include "sph/protocol/verify.h"
 #include "sph/server/server.h"
 
 namespace {
@@ -21,8 +23,8 @@ using namespace std::chrono_literals;
 using sph::protocol::Bytes;
 constexpr size_t kParticles = 100'000;
 
-sph::protocol::FrameSnapshot make_snapshot(size_t n) {
-  sph::protocol::FrameSnapshot s;
+sph::codec::FrameSnapshot make_snapshot(size_t n) {
+  sph::codec::FrameSnapshot s;
   s.domain = {{0, 0, 0}, {1.6, 1.0, 0.4}};
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(0.f, 1.f);
@@ -44,7 +46,7 @@ void BM_EncodeFrame(benchmark::State& state) {
   flatbuffers::FlatBufferBuilder fbb(1 << 21);
   uint64_t seq = 0;
   for (auto _ : state) {
-    sph::protocol::encode_frame(snap, {++seq, 0, quantize}, fbb);
+    sph::codec::encode_frame(snap, {++seq, 0, quantize}, fbb);
     benchmark::DoNotOptimize(fbb.GetBufferPointer());
   }
   state.counters["frame_bytes"] = static_cast<double>(fbb.GetSize());
@@ -91,7 +93,7 @@ void BM_PublishLatency(benchmark::State& state) {
   for (auto _ : state) {
     // 2 s at 60 Hz.
     for (int k = 0; k < 120; ++k) {
-      sph::protocol::encode_frame(snap, {++seq, sph::protocol::wall_clock_ns(), false}, fbb);
+      sph::codec::encode_frame(snap, {++seq, sph::protocol::wall_clock_ns(), false}, fbb);
       pub.send(zmq::buffer(fbb.GetBufferPointer(), fbb.GetSize()), zmq::send_flags::dontwait);
       std::this_thread::sleep_for(16667us);
     }

@@ -1,11 +1,11 @@
-# The headless server: the protocol codec (sph_protocol), the server's threads and sockets
-# (sph_server, a library so tests and benchmarks can run a server in-process) and the
-# sph-server program.
+# The headless server: the adapters from core types to the wire (sph_server_codec), the
+# server's threads and sockets (sph_server, a library so tests and benchmarks can run a server
+# in-process) and the sph-server program. The protocol itself is sph_protocol (schema/cpp).
 find_package(cppzmq REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_subdirectory(protocol)
+add_subdirectory(codec)
 
 add_library(sph_server STATIC
   server/control_handler.cpp
@@ -16,7 +16,7 @@ add_library(sph_server STATIC
   server/wakeup.cpp
 )
 target_include_directories(sph_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/server)
-target_link_libraries(sph_server PUBLIC sph_protocol sph_scene_io cppzmq Threads::Threads
+target_link_libraries(sph_server PUBLIC sph_server_codec sph_scene_io cppzmq Threads::Threads
                       PRIVATE sph_build_flags)
 
 add_executable(sph-server main.cpp cli.cpp)

@@ -2,7 +2,6 @@
 #include <cmath>
 #include <random>
 
-#include "sph/protocol/param_codec.h"
 #include "test_session.h"
 
 namespace sph::test {
@@ -17,8 +16,8 @@ double number_param(Session& s, const std::string& name) {
   return r.get()->body_as_ParamsReply()->values()->Get(0)->number();
 }
 
-Bytes set_one(uint64_t id, const std::string& name, ParamValue v) {
-  std::vector<ParamUpdate> u{{name, std::move(v)}};
+Bytes set_one(uint64_t id, ParamValue v) {
+  std::vector<ParamValue> u{std::move(v)};
   return protocol::encode_set_params(id, u);
 }
 
@@ -57,7 +56,7 @@ TEST_F(Control, SetParamsIsSeenByStatusFramesAndOtherClients) {
   ASSERT_NE(next_event(events, eb, wire::EventBody_StatsUpdate, 5000ms), nullptr);
 
   auto r = s_->request([](uint64_t id) {
-    std::vector<ParamUpdate> u{{"viscosity", 0.9}, {"time_step", 2e-4}};
+    std::vector<ParamValue> u{number_value("viscosity", 0.9), number_value("time_step", 2e-4)};
     return protocol::encode_set_params(id, u);
   });
   ASSERT_TRUE(r.ok()) << (r.status == client::Reply::Status::kOk ? r.get()->message()->str() : "");
@@ -88,29 +87,27 @@ TEST_F(Control, BadValuesGetTypedErrorsAndChangeNothing) {
   const double before = number_param(*s_, "viscosity");
   struct Case {
     const char* what;
-    std::string name;
     ParamValue value;
     wire::ErrorCode code;
   };
   const Case cases[] = {
-      {"NaN", "viscosity", std::nan(""), wire::ErrorCode_INVALID_VALUE},
-      {"infinity", "viscosity", INFINITY, wire::ErrorCode_INVALID_VALUE},
-      {"negative", "viscosity", -1.0, wire::ErrorCode_OUT_OF_RANGE},
-      {"unknown name", "viscosityy", 1.0, wire::ErrorCode_UNKNOWN_PARAM},
-      {"wrong type", "viscosity", Vec3{1, 2, 3}, wire::ErrorCode_WRONG_TYPE},
-      {"text for a number", "viscosity", std::string("thick"), wire::ErrorCode_WRONG_TYPE},
-      {"read-only", "particle_mass", 1.0, wire::ErrorCode_READ_ONLY},
-      {"unknown choice", "solver", std::string("nope"), wire::ErrorCode_INVALID_VALUE},
+      {"NaN", number_value("viscosity", std::nan("")), wire::ErrorCode_INVALID_VALUE},
+      {"infinity", number_value("viscosity", INFINITY), wire::ErrorCode_INVALID_VALUE},
+      {"negative", number_value("viscosity", -1.0), wire::ErrorCode_OUT_OF_RANGE},
+      {"unknown name", number_value("viscosityy", 1.0), wire::ErrorCode_UNKNOWN_PARAM},
+      {"wrong type", vector_value("viscosity", {1, 2, 3}), wire::ErrorCode_WRONG_TYPE},
+      {"text for a number", choice_value("viscosity", "thick"), wire::ErrorCode_WRONG_TYPE},
+      {"read-only", number_value("particle_mass", 1.0), wire::ErrorCode_READ_ONLY},
+      {"unknown choice", choice_value("solver", "nope"), wire::ErrorCode_INVALID_VALUE},
   };
   for (const Case& c : cases) {
-    EXPECT_EQ(s_->code_of([&](uint64_t id) { return set_one(id, c.name, c.value); }), c.code)
-        << c.what;
+    EXPECT_EQ(s_->code_of([&](uint64_t id) { return set_one(id, c.value); }), c.code) << c.what;
     ASSERT_EQ(s_->last.status, client::Reply::Status::kOk) << c.what;
     EXPECT_FALSE(s_->last.get()->message()->str().empty()) << c.what;
   }
   // All-or-nothing: a valid update in a batch with an invalid one is not applied.
   EXPECT_EQ(s_->code_of([](uint64_t id) {
-    std::vector<ParamUpdate> u{{"viscosity", 2.0}, {"stiffness", -5.0}};
+    std::vector<ParamValue> u{number_value("viscosity", 2.0), number_value("stiffness", -5.0)};
     return protocol::encode_set_params(id, u);
   }),
             wire::ErrorCode_OUT_OF_RANGE);
@@ -137,7 +134,8 @@ TEST_F(Control, GarbageIsMalformedAndTheServerKeepsGoing) {
   Bytes random(300);
   for (auto& b : random) b = static_cast<uint8_t>(rng());
   junk.push_back(random);  // random bytes
-  Bytes good = protocol::encode_set_params(1, std::vector<ParamUpdate>{{"viscosity", 1.0}});
+  Bytes good =
+      protocol::encode_set_params(1, std::vector<ParamValue>{number_value("viscosity", 1.0)});
   junk.push_back(Bytes(good.begin(), good.begin() + good.size() / 2));  // truncated
   Bytes wrong_id = good;
   std::memcpy(wrong_id.data() + 4, "SPHF", 4);  // a valid buffer, another channel's identifier

@@ -46,7 +46,7 @@ TEST(Pacing, TooSlowForRealtimeReportsTheRatio) {
   ServerProcess server(tiny_args({"--pace", "realtime"}));
   ASSERT_TRUE(server.ok()) << server.output();
   Session s(server.endpoints());
-  const std::vector<ParamUpdate> small_step = {{"time_step", 1e-5}};
+  const std::vector<ParamValue> small_step = {number_value("time_step", 1e-5)};
   auto r = s.request([&](uint64_t id) { return protocol::encode_set_params(id, small_step); });
   ASSERT_NE(s.must(r), nullptr);
   EXPECT_EQ(r.get()->code(), wire::ErrorCode_OK);

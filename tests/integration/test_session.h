@@ -11,15 +11,19 @@
 
 #include "server_process.h"
 #include "sph/client/control_client.h"
-#include "sph/protocol/event_codec.h"
-#include "sph/protocol/frame_codec.h"
 #include "sph/protocol/reply_codec.h"
+#include "sph/protocol/request_codec.h"
+#include "sph/protocol/verify.h"
 #include "sph/protocol/version.h"
 
 namespace sph::test {
 
 using namespace std::chrono_literals;
 using protocol::Bytes;
+using protocol::choice_value;
+using protocol::number_value;
+using protocol::ParamValue;
+using protocol::vector_value;
 
 inline std::vector<std::string> tiny_args(std::vector<std::string> extra = {}) {
   // One solver thread: the suite runs on small shared machines.

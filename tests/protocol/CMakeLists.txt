@@ -1,4 +1,9 @@
-# Unit tests of the protocol codec (no sockets, no server). Label "protocol".
+# Unit tests of the protocol library and the server's codec (no sockets). Label "protocol".
 add_executable(sph_protocol_tests codec_test.cpp)
-target_link_libraries(sph_protocol_tests PRIVATE sph_protocol GTest::gtest_main sph_build_flags)
+target_link_libraries(sph_protocol_tests PRIVATE sph_server_codec GTest::gtest_main sph_build_flags)
 gtest_discover_tests(sph_protocol_tests PROPERTIES LABELS protocol DISCOVERY_TIMEOUT 30)
+
+# The protocol library alone: it must build and pass without the SPH core.
+add_executable(sph_protocol_lib_tests messages_test.cpp)
+target_link_libraries(sph_protocol_lib_tests PRIVATE sph_protocol GTest::gtest_main sph_build_flags)
+gtest_discover_tests(sph_protocol_lib_tests PROPERTIES LABELS protocol DISCOVERY_TIMEOUT 30)

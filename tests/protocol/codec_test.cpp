@@ -1,19 +1,29 @@
-// The codec without sockets: round trips and the checks every inbound buffer goes through.
+// The server's codec (core types to the wire, sph_server_codec) without sockets: round trips,
+// checked with the protocol library's verifiers.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 #include <set>
 
-#include "sph/protocol/event_codec.h"
-#include "sph/protocol/frame_codec.h"
-#include "sph/protocol/param_codec.h"
+#include "sph/codec/error_codec.h"
+#include "sph/codec/event_codec.h"
+#include "sph/codec/frame_codec.h"
+#include "sph/codec/param_codec.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/protocol/request_codec.h"
+#include "sph/protocol/verify.h"
 #include "sph/protocol/version.h"
 
-namespace sph::protocol {
+namespace sph::codec {
 namespace {
+
+using protocol::encode_error_reply;
+using protocol::error_code_name;
+using protocol::verify_event;
+using protocol::verify_frame;
+using protocol::verify_reply;
+using protocol::verify_request;
 
 FrameSnapshot make_snapshot(size_t n) {
   FrameSnapshot s;
@@ -89,7 +99,8 @@ TEST(FrameCodec, NonFiniteValuesDoNotBreakEncoding) {
 
 TEST(RequestCodec, VerifiesGoodRequestsAndRejectsEverythingElse) {
   WireError e;
-  const Bytes good = encode_set_params(9, std::vector<ParamUpdate>{{"viscosity", 1.0}});
+  const Bytes good = protocol::encode_set_params(
+      9, std::vector<protocol::ParamValue>{protocol::number_value("viscosity", 1.0)});
   const wire::ControlRequest* r = verify_request(good, &e);
   ASSERT_NE(r, nullptr);
   EXPECT_EQ(r->request_id(), 9u);
@@ -167,4 +178,4 @@ TEST(EventCodec, SequenceNumbersIncrease) {
 }
 
 }  // namespace
-}  // namespace sph::protocol
+}  // namespace sph::codec

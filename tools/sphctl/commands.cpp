@@ -11,9 +11,8 @@
 #include "exit_codes.h"
 #include "reply_json.h"
 #include "sph/client/control_client.h"
-#include "sph/protocol/event_codec.h"
-#include "sph/protocol/frame_codec.h"
 #include "sph/protocol/request_codec.h"
+#include "sph/protocol/verify.h"
 
 namespace sph::ctl {
 namespace {
@@ -138,14 +137,14 @@ int cmd_get(const GlobalOptions& g, const std::vector<std::string>& names) {
 }
 
 int cmd_set(const GlobalOptions& g, const std::vector<std::string>& assignments) {
-  std::vector<ParamUpdate> updates;
+  std::vector<protocol::ParamValue> updates;
   for (const std::string& a : assignments) {
     const auto eq = a.find('=');
     if (eq == std::string::npos || eq == 0) {
       std::fprintf(stderr, "sphctl: '%s' is not NAME=VALUE\n", a.c_str());
       return kExitUsage;
     }
-    updates.push_back({a.substr(0, eq), parse_param_value(a.substr(eq + 1))});
+    updates.push_back(parse_param_value(a.substr(0, eq), a.substr(eq + 1)));
   }
   const Exchange ex =
       send_request(g, [&](uint64_t id) { return protocol::encode_set_params(id, updates); });
@@ -154,7 +153,7 @@ int cmd_set(const GlobalOptions& g, const std::vector<std::string>& assignments)
       ex.get()->body_as_ParamsReply() ? ex.get()->body_as_ParamsReply()->values() : nullptr;
   // Echo the effective values of the parameters set.
   if (values) {
-    for (const ParamUpdate& u : updates) {
+    for (const protocol::ParamValue& u : updates) {
       for (const wire::ParamValue* v : *values) {
         if (str(v->name()) == u.name) {
           std::printf("%s = %s\n", u.name.c_str(), param_value_text(*v).c_str());

@@ -75,18 +75,18 @@ std::string param_value_text(const wire::ParamValue& v) {
   }
 }
 
-ParamValue parse_param_value(const std::string& text) {
+protocol::ParamValue parse_param_value(const std::string& name, const std::string& text) {
   double d = 0;
-  if (parse_double(text, d)) return d;
+  if (parse_double(text, d)) return protocol::number_value(name, d);
   std::vector<double> parts;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    if (!parse_double(item, d)) return text;
+    if (!parse_double(item, d)) return protocol::choice_value(name, text);
     parts.push_back(d);
   }
-  if (parts.size() == 3) return Vec3{parts[0], parts[1], parts[2]};
-  return text;
+  if (parts.size() == 3) return protocol::vector_value(name, {parts[0], parts[1], parts[2]});
+  return protocol::choice_value(name, text);
 }
 
 json to_json(const wire::Stats* s) {

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "sph/params.h"
+#include "sph/protocol/messages.h"
 #include "sph/wire/control_reply_generated.h"
 #include "sph/wire/event_generated.h"
 #include "sph/wire/frame_generated.h"
@@ -17,7 +17,8 @@ nlohmann::json to_json(const wire::Event& event);
 nlohmann::json param_value_json(const wire::ParamValue& v);
 std::string param_value_text(const wire::ParamValue& v);
 
-// "0.7" -> number, "0,-9.81,0" -> vector, anything else -> text (a choice).
-ParamValue parse_param_value(const std::string& text);
+// NAME's value from text: "0.7" -> number, "0,-9.81,0" -> vector, anything else -> text (a
+// choice); the server judges whether it fits NAME.
+protocol::ParamValue parse_param_value(const std::string& name, const std::string& text);
 
 }  // namespace sph::ctl

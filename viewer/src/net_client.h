@@ -17,9 +17,12 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "protocol.h"
+#include "sph/protocol/messages.h"
 
 namespace sph::viewer {
+
+// Requests, replies, events and parameter values are the protocol library's plain types.
+using namespace sph::protocol;
 
 struct Endpoints {
   std::string frames = "tcp://127.0.0.1:5555";

@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "protocol.h"
 #include "session.h"
 
 namespace sph::viewer {

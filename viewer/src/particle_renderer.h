@@ -12,7 +12,7 @@
 
 #include "colormap.h"
 #include "shader.h"
-#include "wire.h"
+#include "sph/wire/frame_generated.h"
 
 namespace sph::viewer {
 

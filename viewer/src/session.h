@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "net_client.h"
-#include "protocol.h"
 
 namespace sph::viewer {
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <exception>
 
-#include "sph/protocol/param_codec.h"
+#include "sph/codec/error_codec.h"
+#include "sph/codec/param_codec.h"
+#include "sph/protocol/limits.h"
 #include "sph/protocol/version.h"
 #include "sph/scene_files.h"
 
@@ -14,11 +16,8 @@ using protocol::Bytes;
 using protocol::ReplyHead;
 using protocol::WireError;
 
-// More steps than this in one request is surely a typo; it would also hold the reply for hours.
-constexpr uint32_t kMaxStepCount = 10'000'000;
-// Hello names are remembered per routing id for ParamsChanged events; a bound keeps a flood of
-// short-lived clients from growing the map without end.
-constexpr size_t kMaxClientNames = 4096;
+using protocol::kMaxClientNames;
+using protocol::kMaxStepCount;
 
 WireError make_error(wire::ErrorCode code, std::string message, std::string field = {}) {
   return {code, std::move(message), std::move(field)};
@@ -48,7 +47,7 @@ Result<Scene> read_scene(const wire::LoadScene& req) {
 }  // namespace
 
 ControlHandler::ControlHandler(const ServerOptions& options, const Endpoints& endpoints,
-                               SimState& state, Channels& channels, protocol::EventEncoder& events,
+                               SimState& state, Channels& channels, codec::EventEncoder& events,
                                Logger& log)
     : options_(options),
       endpoints_(endpoints),
@@ -160,7 +159,7 @@ Bytes ControlHandler::status_reply(ReplyHead head, const WireError& e) {
 
 Bytes ControlHandler::values_reply(ReplyHead head) {
   Builder fbb(1024);
-  const auto values = fbb.CreateVector(protocol::encode_all_values(fbb, state_.sim->params()));
+  const auto values = fbb.CreateVector(codec::encode_all_values(fbb, state_.sim->params()));
   const auto body = wire::CreateParamsReply(fbb, values);
   return protocol::finish_reply(fbb, head, wire::ReplyBody_ParamsReply, body.Union());
 }
@@ -182,8 +181,8 @@ Bytes ControlHandler::hello(const wire::Hello& req, ReplyHead head, const Envelo
   const auto frames = fbb.CreateString(endpoints_.frames);
   const auto events = fbb.CreateString(endpoints_.events);
   const auto control = fbb.CreateString(endpoints_.control);
-  const auto decls = fbb.CreateVector(protocol::encode_all_decls(fbb));
-  const auto values = fbb.CreateVector(protocol::encode_all_values(fbb, state_.sim->params()));
+  const auto decls = fbb.CreateVector(codec::encode_all_decls(fbb));
+  const auto values = fbb.CreateVector(codec::encode_all_values(fbb, state_.sim->params()));
   const auto scene = fbb.CreateString(state_.scene_name);
   const auto body = wire::CreateHelloReply(
       fbb, protocol::kProtocolMajor, protocol::kProtocolMinor, name, frames, events, control, decls,
@@ -194,7 +193,7 @@ Bytes ControlHandler::hello(const wire::Hello& req, ReplyHead head, const Envelo
 
 Bytes ControlHandler::list_params(ReplyHead head) {
   Builder fbb(4096);
-  const auto decls = fbb.CreateVector(protocol::encode_all_decls(fbb));
+  const auto decls = fbb.CreateVector(codec::encode_all_decls(fbb));
   const auto body = wire::CreateParamDeclsReply(fbb, decls);
   return protocol::finish_reply(fbb, head, wire::ReplyBody_ParamDeclsReply, body.Union());
 }
@@ -202,7 +201,7 @@ Bytes ControlHandler::list_params(ReplyHead head) {
 Bytes ControlHandler::get_params(const wire::GetParams& req, ReplyHead head) {
   if (!req.names() || req.names()->size() == 0) return values_reply(head);
   Builder fbb(1024);
-  protocol::ParamValueOffsets values;
+  codec::ParamValueOffsets values;
   for (const flatbuffers::String* n : *req.names()) {
     const std::string name = n ? n->str() : std::string();
     const ParamDecl* decl = find_param(name);
@@ -211,7 +210,7 @@ Bytes ControlHandler::get_params(const wire::GetParams& req, ReplyHead head) {
                                            "unknown parameter '" + name + "'", name));
     }
     values.push_back(
-        protocol::encode_param_value(fbb, decl->name, get_param(state_.sim->params(), *decl)));
+        codec::encode_param_value(fbb, decl->name, get_param(state_.sim->params(), *decl)));
   }
   const auto vec = fbb.CreateVector(values);
   const auto body = wire::CreateParamsReply(fbb, vec);
@@ -220,10 +219,10 @@ Bytes ControlHandler::get_params(const wire::GetParams& req, ReplyHead head) {
 
 Bytes ControlHandler::set_params(const wire::SetParams& req, ReplyHead head, const Envelope& env) {
   std::vector<ParamUpdate> updates;
-  if (auto e = protocol::decode_param_values(req.values(), updates)) return status_reply(head, *e);
+  if (auto e = codec::decode_param_values(req.values(), updates)) return status_reply(head, *e);
   if (updates.empty()) return values_reply(head);
   auto change = state_.sim->set_params(updates);
-  if (!change) return status_reply(head, protocol::to_wire(change.error()));
+  if (!change) return status_reply(head, codec::to_wire(change.error()));
   const bool was_reset = change.value().reset;
   if (was_reset) {
     // The scene was re-seeded: a Step in progress is over.
@@ -285,7 +284,7 @@ Bytes ControlHandler::step(const wire::Step& req, ReplyHead head, const Envelope
 }
 
 Bytes ControlHandler::reset(ReplyHead head) {
-  if (auto s = state_.sim->reset(); !s) return status_reply(head, protocol::to_wire(s.error()));
+  if (auto s = state_.sim->reset(); !s) return status_reply(head, codec::to_wire(s.error()));
   if (state_.run_state == wire::RunState_Stepping) {
     finish_stepping(wire::ErrorCode_OK, "interrupted by Reset");
     set_run_state(wire::RunState_Paused);
@@ -304,9 +303,9 @@ Bytes ControlHandler::load_scene(const wire::LoadScene& req, ReplyHead head, con
                          "no scene named '" + req.name()->str() + "' (see ListScenes)", "name"));
   }
   Result<Scene> scene = read_scene(req);
-  if (!scene) return status_reply(head, protocol::to_wire(scene.error()));
+  if (!scene) return status_reply(head, codec::to_wire(scene.error()));
   auto sim = Simulation::create(scene.value(), options_.threads);
-  if (!sim) return status_reply(head, protocol::to_wire(sim.error()));
+  if (!sim) return status_reply(head, codec::to_wire(sim.error()));
 
   // Only now, with the new simulation built, does anything change.
   if (state_.run_state == wire::RunState_Stepping) {
@@ -338,7 +337,7 @@ Bytes ControlHandler::get_status(ReplyHead head) {
   Builder fbb(512);
   fbb.ForceDefaults(true);  // Running and Speed are the defaults: send them anyway
   const auto scene = fbb.CreateString(state_.scene_name);
-  const auto stats = protocol::encode_stats(fbb, state_.stats);
+  const auto stats = codec::encode_stats(fbb, state_.stats);
   const auto body =
       wire::CreateStatusReply(fbb, state_.run_state, state_.sim->step_count(), state_.sim->time(),
                               static_cast<uint32_t>(state_.sim->particles().size()), scene, stats,

@@ -2,6 +2,9 @@
 
 #include <chrono>
 
+#include "sph/codec/frame_codec.h"
+#include "sph/protocol/clock.h"
+#include "sph/protocol/limits.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/protocol/version.h"
 
@@ -38,7 +41,7 @@ IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
   frames_.set(zmq::sockopt::sndhwm, kFrameSendHwm);
   events_.set(zmq::sockopt::sndhwm, kEventSendHwm);
   control_.set(zmq::sockopt::router_mandatory, 1);
-  control_.set(zmq::sockopt::maxmsgsize, protocol::kMaxRequestBytes);
+  control_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(protocol::kMaxRequestBytes));
 }
 
 std::optional<std::string> IoLoop::bind() {
@@ -118,7 +121,7 @@ void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
     return;
   }
   const uint64_t request_id = req->request_id();
-  if (!channels_.requests.push({envelope, std::move(payload)}, kMaxQueuedRequests)) {
+  if (!channels_.requests.push({envelope, std::move(payload)}, protocol::kMaxQueuedRequests)) {
     send_reply(
         envelope,
         protocol::encode_error_reply(
@@ -155,11 +158,11 @@ void IoLoop::send_outbox() {
 
 void IoLoop::send_frame() {
   if (!channels_.frames.take(snapshot_)) return;
-  protocol::FrameEncoding enc;
+  codec::FrameEncoding enc;
   enc.sequence = ++frame_sequence_;
   enc.publish_time_ns = protocol::wall_clock_ns();
   enc.quantize = options_.quantize;
-  protocol::encode_frame(snapshot_, enc, frame_builder_);
+  codec::encode_frame(snapshot_, enc, frame_builder_);
   try {
     // Single-part, so subscribers may use ZMQ_CONFLATE.
     frames_.send(zmq::buffer(frame_builder_.GetBufferPointer(), frame_builder_.GetSize()),

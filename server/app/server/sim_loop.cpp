@@ -145,8 +145,7 @@ void SimLoop::publish_frame() {
   snapshot_.domain = sim.domain();
   snapshot_.scene = state_.scene_name;
   snapshot_.stats = state_.stats;
-  protocol::copy_particles(sim.particles(), state_.color_field, sim.params().rest_density,
-                           snapshot_);
+  codec::copy_particles(sim.particles(), state_.color_field, sim.params().rest_density, snapshot_);
   channels_.frames.put(snapshot_);
   channels_.io_wakeup.notify();
   // Keep the cadence, but never publish a burst to catch up after a slow step.

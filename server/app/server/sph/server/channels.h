@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sph/protocol/frame_codec.h"
+#include "sph/codec/frame_codec.h"
 #include "sph/protocol/request_codec.h"
 #include "sph/server/blocking_queue.h"
 #include "sph/server/latest_mailbox.h"
@@ -30,13 +30,10 @@ struct OutboundMessage {
   protocol::Bytes payload;
 };
 
-// Requests waiting for the simulation thread beyond this are answered "busy" by the I/O thread.
-inline constexpr size_t kMaxQueuedRequests = 256;
-
 struct Channels {
   BlockingQueue<InboundRequest> requests;  // I/O -> simulation
   BlockingQueue<OutboundMessage> outbox;   // simulation -> I/O (replies, events)
-  LatestMailbox<protocol::FrameSnapshot> frames;
+  LatestMailbox<codec::FrameSnapshot> frames;
   Wakeup io_wakeup;
   std::atomic<uint64_t> frames_published{0};
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "sph/protocol/event_codec.h"
+#include "sph/codec/event_codec.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/server/channels.h"
 #include "sph/server/endpoints.h"
@@ -19,7 +19,7 @@ namespace sph::server {
 class ControlHandler {
  public:
   ControlHandler(const ServerOptions& options, const Endpoints& endpoints, SimState& state,
-                 Channels& channels, protocol::EventEncoder& events, Logger& log);
+                 Channels& channels, codec::EventEncoder& events, Logger& log);
 
   void handle(const InboundRequest& request);
 
@@ -56,7 +56,7 @@ class ControlHandler {
   const Endpoints& endpoints_;
   SimState& state_;
   Channels& channels_;
-  protocol::EventEncoder& events_;
+  codec::EventEncoder& events_;
   Logger& log_;
   std::unordered_map<std::string, std::string> client_names_;  // routing id -> Hello name
 };

@@ -45,7 +45,7 @@ class IoLoop {
   zmq::socket_t events_;
   zmq::socket_t control_;
   Endpoints endpoints_;
-  protocol::FrameSnapshot snapshot_;
+  codec::FrameSnapshot snapshot_;
   flatbuffers::FlatBufferBuilder frame_builder_{1 << 20};
   uint64_t frame_sequence_ = 0;
 };

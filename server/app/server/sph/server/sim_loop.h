@@ -6,7 +6,7 @@
 #include <atomic>
 #include <chrono>
 
-#include "sph/protocol/event_codec.h"
+#include "sph/codec/event_codec.h"
 #include "sph/server/channels.h"
 #include "sph/server/control_handler.h"
 #include "sph/server/endpoints.h"
@@ -38,9 +38,9 @@ class SimLoop {
   SimState state_;
   Channels& channels_;
   Logger& log_;
-  protocol::EventEncoder events_;
+  codec::EventEncoder events_;
   ControlHandler handler_;
-  protocol::FrameSnapshot snapshot_;
+  codec::FrameSnapshot snapshot_;
   std::atomic<bool> batch_done_{false};
 
   Clock::duration publish_period_;

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "sph/protocol/stats_codec.h"
+#include "sph/codec/stats_codec.h"
 #include "sph/server/channels.h"
 #include "sph/simulation.h"
 #include "sph/wire/common_generated.h"
@@ -27,7 +27,7 @@ struct SimState {
   uint64_t steps_remaining = 0;  // while Stepping
   std::optional<PendingStep> pending_step;
   wire::ColorField color_field = wire::ColorField_Speed;
-  protocol::RunStats stats;
+  codec::RunStats stats;
   bool repace = false;  // pacing must re-anchor (resumed, reset, new scene)
 };
 

@@ -6,12 +6,14 @@
 #include <span>
 #include <string_view>
 
+#include "sph/codec/stats_codec.h"
 #include "sph/params.h"
 #include "sph/protocol/request_codec.h"
-#include "sph/protocol/stats_codec.h"
 #include "sph/wire/event_generated.h"
 
-namespace sph::protocol {
+namespace sph::codec {
+
+using protocol::Bytes;
 
 class EventEncoder {
  public:
@@ -31,7 +33,4 @@ class EventEncoder {
   uint64_t sequence_ = 0;
 };
 
-// Identifier and Verifier check; nullptr when the buffer is not a valid Event.
-const wire::Event* verify_event(std::span<const uint8_t> bytes);
-
-}  // namespace sph::protocol
+}  // namespace sph::codec

@@ -1,14 +1,13 @@
-#include "sph/protocol/frame_codec.h"
+#include "sph/codec/frame_codec.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "sph/particles.h"
 #include "sph/protocol/version.h"
 
-namespace sph::protocol {
+namespace sph::codec {
 namespace {
 
 void copy_speed(const ParticleState& s, std::vector<float>& out) {
@@ -129,8 +128,8 @@ void encode_frame(const FrameSnapshot& s, const FrameEncoding& e,
                          static_cast<float>(s.domain.max.z));
 
   wire::FrameBuilder fb(fbb);
-  fb.add_protocol_major(kProtocolMajor);
-  fb.add_protocol_minor(kProtocolMinor);
+  fb.add_protocol_major(protocol::kProtocolMajor);
+  fb.add_protocol_minor(protocol::kProtocolMinor);
   fb.add_sequence(e.sequence);
   fb.add_step(s.step);
   fb.add_sim_time(s.sim_time);
@@ -156,16 +155,4 @@ void encode_frame(const FrameSnapshot& s, const FrameEncoding& e,
   wire::FinishFrameBuffer(fbb, fb.Finish());
 }
 
-const wire::Frame* verify_frame(std::span<const uint8_t> bytes) {
-  if (bytes.size() < 8 || !wire::FrameBufferHasIdentifier(bytes.data())) return nullptr;
-  flatbuffers::Verifier verifier(bytes.data(), bytes.size());
-  if (!wire::VerifyFrameBuffer(verifier)) return nullptr;
-  return wire::GetFrame(bytes.data());
-}
-
-int64_t wall_clock_ns() {
-  using namespace std::chrono;
-  return duration_cast<nanoseconds>(system_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace sph::protocol
+}  // namespace sph::codec

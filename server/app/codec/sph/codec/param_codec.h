@@ -13,7 +13,9 @@
 #include "sph/protocol/wire_error.h"
 #include "sph/wire/common_generated.h"
 
-namespace sph::protocol {
+namespace sph::codec {
+
+using protocol::WireError;
 
 using ParamValueOffsets = std::vector<flatbuffers::Offset<wire::ParamValue>>;
 
@@ -35,4 +37,4 @@ std::optional<WireError> decode_param_values(
     const flatbuffers::Vector<flatbuffers::Offset<wire::ParamValue>>* in,
     std::vector<ParamUpdate>& out);
 
-}  // namespace sph::protocol
+}  // namespace sph::codec

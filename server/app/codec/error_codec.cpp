@@ -1,6 +1,6 @@
-#include "sph/protocol/wire_error.h"
+#include "sph/codec/error_codec.h"
 
-namespace sph::protocol {
+namespace sph::codec {
 
 wire::ErrorCode to_wire(sph::ErrorCode code) {
   switch (code) {
@@ -22,15 +22,8 @@ wire::ErrorCode to_wire(sph::ErrorCode code) {
   return wire::ErrorCode_INTERNAL;
 }
 
-WireError to_wire(const sph::Error& error) {
+protocol::WireError to_wire(const sph::Error& error) {
   return {to_wire(error.code), error.message, error.field};
 }
 
-std::string error_code_name(wire::ErrorCode code) {
-  if (code >= wire::ErrorCode_MIN && code <= wire::ErrorCode_MAX) {
-    return wire::EnumNameErrorCode(code);
-  }
-  return "UNKNOWN(" + std::to_string(static_cast<int>(code)) + ")";
-}
-
-}  // namespace sph::protocol
+}  // namespace sph::codec

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "flatbuffers/flatbuffers.h"
-#include "sph/protocol/stats_codec.h"
+#include "sph/codec/stats_codec.h"
 #include "sph/vec3.h"
 #include "sph/wire/frame_generated.h"
 
@@ -16,7 +16,7 @@ namespace sph {
 struct ParticleState;
 }
 
-namespace sph::protocol {
+namespace sph::codec {
 
 // A copy of the particle data taken between two steps. Arrays are in the simulation's slot
 // order; id[] maps slots to seeding index, and the encoder writes particles in seeding order so
@@ -51,10 +51,4 @@ struct FrameEncoding {
 void encode_frame(const FrameSnapshot& snapshot, const FrameEncoding& encoding,
                   flatbuffers::FlatBufferBuilder& fbb);
 
-// Identifier and Verifier check; nullptr when the buffer is not a valid Frame.
-const wire::Frame* verify_frame(std::span<const uint8_t> bytes);
-
-// Wall-clock time in ns since the Unix epoch (for publish_time_ns and latency measurements).
-int64_t wall_clock_ns();
-
-}  // namespace sph::protocol
+}  // namespace sph::codec

@@ -1,11 +1,10 @@
 // A client's mistake as it travels on the wire: the schema's ErrorCode plus a human message and
-// the field it concerns. The core's sph::Error maps onto it one to one.
+// the field it concerns. (The server maps the core's sph::Error onto it, in sph/codec/.)
 #pragma once
 
 #include <string>
 #include <string_view>
 
-#include "sph/result.h"
 #include "sph/wire/control_reply_generated.h"
 
 namespace sph::protocol {
@@ -15,9 +14,6 @@ struct WireError {
   std::string message;
   std::string field;
 };
-
-wire::ErrorCode to_wire(sph::ErrorCode code);
-WireError to_wire(const sph::Error& error);
 
 // "OUT_OF_RANGE", or "UNKNOWN(42)" for a code this build does not know.
 std::string error_code_name(wire::ErrorCode code);

@@ -1,6 +1,6 @@
-#include "sph/protocol/stats_codec.h"
+#include "sph/codec/stats_codec.h"
 
-namespace sph::protocol {
+namespace sph::codec {
 
 flatbuffers::Offset<wire::Stats> encode_stats(flatbuffers::FlatBufferBuilder& fbb,
                                               const RunStats& s) {
@@ -13,4 +13,4 @@ flatbuffers::Offset<wire::Stats> encode_stats(flatbuffers::FlatBufferBuilder& fb
       s.run_state, static_cast<float>(s.step.dt), static_cast<float>(s.realtime_ratio));
 }
 
-}  // namespace sph::protocol
+}  // namespace sph::codec

@@ -10,7 +10,4 @@ namespace sph::protocol {
 inline constexpr uint16_t kProtocolMajor = static_cast<uint16_t>(wire::ProtocolMajor_Value);
 inline constexpr uint16_t kProtocolMinor = static_cast<uint16_t>(wire::ProtocolMinor_Value);
 
-// Largest control request the server accepts (ZMQ_MAXMSGSIZE): an inline scene fits easily.
-inline constexpr int64_t kMaxRequestBytes = 1 << 20;
-
 }  // namespace sph::protocol

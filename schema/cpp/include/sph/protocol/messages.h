@@ -1,6 +1,6 @@
-// Plain C++ values for what the viewer sends and receives, and the only code that turns them
-// into FlatBuffers and back. Every inbound buffer is verified (Verifier + file identifier)
-// before a field is read; a buffer that fails is reported, never used.
+// Plain C++ values for what clients send and receive (no FlatBuffers types, no core types), and
+// the code that turns them into FlatBuffers and back. Every inbound buffer is verified (Verifier
+// + file identifier) before a field is read; a buffer that fails is reported, never used.
 #pragma once
 
 #include <array>
@@ -11,9 +11,15 @@
 #include <string_view>
 #include <vector>
 
-#include "wire.h"
+#include "flatbuffers/flatbuffers.h"
+#include "sph/wire/common_generated.h"
+#include "sph/wire/control_reply_generated.h"
+#include "sph/wire/event_generated.h"
+#include "sph/wire/frame_generated.h"
 
-namespace sph::viewer {
+namespace sph::protocol {
+
+using Bytes = std::vector<uint8_t>;
 
 enum class ParamType : uint8_t { kNumber = 0, kVector3 = 1, kChoice = 2 };
 enum class Mutability : uint8_t { kLive = 0, kNeedsReset = 1, kReadOnly = 2 };
@@ -33,6 +39,16 @@ struct ParamValue {
   std::array<double, 3> vector{};
   std::string text;
 };
+
+// One value of each type, for callers that build SetParams batches.
+ParamValue number_value(std::string name, double number);
+ParamValue vector_value(std::string name, std::array<double, 3> vector);
+ParamValue choice_value(std::string name, std::string text);
+
+// A plain value as a wire table (only the member matching its type is written).
+flatbuffers::Offset<wire::ParamValue> encode_param_value(flatbuffers::FlatBufferBuilder& fbb,
+                                                         const ParamValue& value);
+ParamValue decode_param_value(const wire::ParamValue* value);
 
 struct ParamDecl {
   std::string name;
@@ -143,13 +159,14 @@ struct Event {
   double sim_time = 0.0;
 };
 
-std::vector<uint8_t> encode_request(uint64_t request_id, const Request& request);
+Bytes encode_request(uint64_t request_id, const Request& request);
 
 // Decoding verifies first; nullopt means the buffer failed verification or the identifier.
 std::optional<Reply> decode_reply(const void* data, size_t size);
 std::optional<Event> decode_event(const void* data, size_t size);
 
+// A Frame as a renderer needs it: verified, this major, and arrays as long as particle_count.
 enum class FrameCheck : uint8_t { kOk, kWrongIdentifier, kMalformed, kWrongVersion };
 FrameCheck check_frame(const void* data, size_t size);
 
-}  // namespace sph::viewer
+}  // namespace sph::protocol

@@ -1,6 +1,5 @@
 #include "sph/protocol/request_codec.h"
 
-#include "sph/protocol/param_codec.h"
 #include "sph/protocol/version.h"
 
 namespace sph::protocol {
@@ -48,10 +47,10 @@ Bytes encode_get_params(uint64_t request_id, std::span<const std::string> names)
   return finish(fbb, request_id, wire::Request_GetParams, wire::CreateGetParams(fbb, vec));
 }
 
-Bytes encode_set_params(uint64_t request_id, std::span<const ParamUpdate> updates) {
+Bytes encode_set_params(uint64_t request_id, std::span<const ParamValue> values) {
   flatbuffers::FlatBufferBuilder fbb(256);
-  ParamValueOffsets offs;
-  for (const auto& u : updates) offs.push_back(encode_param_value(fbb, u.name, u.value));
+  std::vector<flatbuffers::Offset<wire::ParamValue>> offs;
+  for (const ParamValue& v : values) offs.push_back(encode_param_value(fbb, v));
   const auto vec = fbb.CreateVector(offs);
   return finish(fbb, request_id, wire::Request_SetParams, wire::CreateSetParams(fbb, vec));
 }

@@ -8,19 +8,17 @@
 #include <string_view>
 #include <vector>
 
-#include "sph/params.h"
+#include "sph/protocol/messages.h"
 #include "sph/protocol/wire_error.h"
 #include "sph/wire/control_request_generated.h"
 
 namespace sph::protocol {
 
-using Bytes = std::vector<uint8_t>;
-
 Bytes encode_hello(uint64_t request_id, std::string_view client_name, uint16_t major = 0,
                    uint16_t minor = 0);  // 0, 0: this build's version
 Bytes encode_list_params(uint64_t request_id);
 Bytes encode_get_params(uint64_t request_id, std::span<const std::string> names);
-Bytes encode_set_params(uint64_t request_id, std::span<const ParamUpdate> updates);
+Bytes encode_set_params(uint64_t request_id, std::span<const ParamValue> values);
 Bytes encode_pause(uint64_t request_id);
 Bytes encode_resume(uint64_t request_id);
 Bytes encode_step(uint64_t request_id, uint32_t count);

@@ -6,7 +6,7 @@
 #include "sph/step_stats.h"
 #include "sph/wire/common_generated.h"
 
-namespace sph::protocol {
+namespace sph::codec {
 
 struct RunStats {
   StepStats step;
@@ -18,4 +18,4 @@ struct RunStats {
 flatbuffers::Offset<wire::Stats> encode_stats(flatbuffers::FlatBufferBuilder& fbb,
                                               const RunStats& stats);
 
-}  // namespace sph::protocol
+}  // namespace sph::codec

@@ -1,18 +1,17 @@
-#include "protocol.h"
+#include "sph/protocol/messages.h"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 
-namespace sph::viewer {
+#include "sph/protocol/request_codec.h"
+#include "sph/protocol/version.h"
+
+namespace sph::protocol {
 namespace {
 
 namespace fb = ::flatbuffers;
 
-template <typename T>
-uint8_t union_tag() {
-  return static_cast<uint8_t>(wire::RequestTraits<T>::enum_value);
-}
 template <typename T>
 uint8_t reply_tag() {
   return static_cast<uint8_t>(wire::ReplyBodyTraits<T>::enum_value);
@@ -31,22 +30,11 @@ RunState to_run_state(int v) {
   return RunState::kUnknown;
 }
 
-ParamValue decode_value(const wire::ParamValue* v) {
-  ParamValue out;
-  if (!v) return out;
-  out.name = str(v->name());
-  out.type = static_cast<ParamType>(static_cast<int>(v->type()));
-  out.number = v->number();
-  if (const wire::Vec3d* vec = v->vector()) out.vector = {vec->x(), vec->y(), vec->z()};
-  out.text = str(v->text());
-  return out;
-}
-
 std::vector<ParamValue> decode_values(const fb::Vector<fb::Offset<wire::ParamValue>>* values) {
   std::vector<ParamValue> out;
   if (!values) return out;
   out.reserve(values->size());
-  for (const wire::ParamValue* v : *values) out.push_back(decode_value(v));
+  for (const wire::ParamValue* v : *values) out.push_back(decode_param_value(v));
   return out;
 }
 
@@ -61,21 +49,13 @@ std::vector<ParamDecl> decode_decls(const fb::Vector<fb::Offset<wire::ParamDecl>
     p.type = static_cast<ParamType>(static_cast<int>(d->type()));
     p.min = d->min();
     p.max = d->max();
-    p.default_value = decode_value(d->default_value());
+    p.default_value = decode_param_value(d->default_value());
     p.mutability = static_cast<Mutability>(static_cast<int>(d->mutability()));
     if (d->choices())
       for (const fb::String* c : *d->choices()) p.choices.push_back(str(c));
     out.push_back(std::move(p));
   }
   return out;
-}
-
-fb::Offset<wire::ParamValue> encode_value(fb::FlatBufferBuilder& fbb, const ParamValue& v) {
-  const wire::Vec3d vec(v.vector[0], v.vector[1], v.vector[2]);
-  return wire::CreateParamValueDirect(fbb, v.name.c_str(),
-                                      static_cast<wire::ParamType>(static_cast<int>(v.type)),
-                                      v.number, v.type == ParamType::kVector3 ? &vec : nullptr,
-                                      v.type == ParamType::kChoice ? v.text.c_str() : nullptr);
 }
 
 bool parse_double(std::string_view s, double* out) {
@@ -87,6 +67,50 @@ bool parse_double(std::string_view s, double* out) {
 }
 
 }  // namespace
+
+ParamValue number_value(std::string name, double number) {
+  ParamValue v;
+  v.name = std::move(name);
+  v.type = ParamType::kNumber;
+  v.number = number;
+  return v;
+}
+
+ParamValue vector_value(std::string name, std::array<double, 3> vector) {
+  ParamValue v;
+  v.name = std::move(name);
+  v.type = ParamType::kVector3;
+  v.vector = vector;
+  return v;
+}
+
+ParamValue choice_value(std::string name, std::string text) {
+  ParamValue v;
+  v.name = std::move(name);
+  v.type = ParamType::kChoice;
+  v.text = std::move(text);
+  return v;
+}
+
+flatbuffers::Offset<wire::ParamValue> encode_param_value(flatbuffers::FlatBufferBuilder& fbb,
+                                                         const ParamValue& v) {
+  const wire::Vec3d vec(v.vector[0], v.vector[1], v.vector[2]);
+  return wire::CreateParamValueDirect(fbb, v.name.c_str(),
+                                      static_cast<wire::ParamType>(static_cast<int>(v.type)),
+                                      v.number, v.type == ParamType::kVector3 ? &vec : nullptr,
+                                      v.type == ParamType::kChoice ? v.text.c_str() : nullptr);
+}
+
+ParamValue decode_param_value(const wire::ParamValue* v) {
+  ParamValue out;
+  if (!v) return out;
+  out.name = str(v->name());
+  out.type = static_cast<ParamType>(static_cast<int>(v->type()));
+  out.number = v->number();
+  if (const wire::Vec3d* vec = v->vector()) out.vector = {vec->x(), vec->y(), vec->z()};
+  out.text = str(v->text());
+  return out;
+}
 
 std::string_view run_state_name(RunState state) {
   switch (state) {
@@ -200,68 +224,34 @@ std::string_view request_kind_name(RequestKind kind) {
   return kNames[static_cast<int>(kind)];
 }
 
-std::vector<uint8_t> encode_request(uint64_t request_id, const Request& r) {
-  fb::FlatBufferBuilder fbb(256);
-  uint8_t tag = 0;
-  fb::Offset<void> body;
+Bytes encode_request(uint64_t request_id, const Request& r) {
   switch (r.kind) {
     case RequestKind::kHello:
-      tag = union_tag<wire::Hello>();
-      body = wire::CreateHelloDirect(fbb, protocol_major(), protocol_minor(), r.client_name.c_str())
-                 .Union();
-      break;
+      return encode_hello(request_id, r.client_name);
     case RequestKind::kListParams:
-      tag = union_tag<wire::ListParams>();
-      body = wire::CreateListParams(fbb).Union();
-      break;
+      return encode_list_params(request_id);
     case RequestKind::kGetParams:
-      tag = union_tag<wire::GetParams>();
-      body = wire::CreateGetParams(fbb).Union();
-      break;
-    case RequestKind::kSetParams: {
-      std::vector<fb::Offset<wire::ParamValue>> values;
-      for (const ParamValue& v : r.values) values.push_back(encode_value(fbb, v));
-      tag = union_tag<wire::SetParams>();
-      body = wire::CreateSetParamsDirect(fbb, &values).Union();
-      break;
-    }
+      return encode_get_params(request_id, {});
+    case RequestKind::kSetParams:
+      return encode_set_params(request_id, r.values);
     case RequestKind::kPause:
-      tag = union_tag<wire::Pause>();
-      body = wire::CreatePause(fbb).Union();
-      break;
+      return encode_pause(request_id);
     case RequestKind::kResume:
-      tag = union_tag<wire::Resume>();
-      body = wire::CreateResume(fbb).Union();
-      break;
+      return encode_resume(request_id);
     case RequestKind::kStep:
-      tag = union_tag<wire::Step>();
-      body = wire::CreateStep(fbb, r.count).Union();
-      break;
+      return encode_step(request_id, r.count);
     case RequestKind::kReset:
-      tag = union_tag<wire::Reset>();
-      body = wire::CreateReset(fbb).Union();
-      break;
+      return encode_reset(request_id);
     case RequestKind::kLoadScene:
-      tag = union_tag<wire::LoadScene>();
-      body = wire::CreateLoadSceneDirect(fbb, r.scene.c_str()).Union();
-      break;
+      return encode_load_scene_name(request_id, r.scene);
     case RequestKind::kListScenes:
-      tag = union_tag<wire::ListScenes>();
-      body = wire::CreateListScenes(fbb).Union();
-      break;
+      return encode_list_scenes(request_id);
     case RequestKind::kGetStatus:
-      tag = union_tag<wire::GetStatus>();
-      body = wire::CreateGetStatus(fbb).Union();
-      break;
+      return encode_get_status(request_id);
     case RequestKind::kSetColorField:
-      tag = union_tag<wire::SetColorField>();
-      body = wire::CreateSetColorField(fbb, static_cast<wire::ColorField>(r.color_field)).Union();
-      break;
+      return encode_set_color_field(request_id, static_cast<wire::ColorField>(r.color_field));
   }
-  const auto root =
-      wire::CreateControlRequest(fbb, request_id, static_cast<wire::Request>(tag), body);
-  wire::FinishControlRequestBuffer(fbb, root);
-  return {fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize()};
+  return encode_get_status(request_id);
 }
 
 std::optional<Reply> decode_reply(const void* data, size_t size) {
@@ -317,7 +307,7 @@ std::optional<Event> decode_event(const void* data, size_t size) {
   fb::Verifier verifier(static_cast<const uint8_t*>(data), size);
   if (!wire::VerifyEventBuffer(verifier)) return std::nullopt;
   const wire::Event* e = wire::GetEvent(data);
-  if (e->protocol_major() != protocol_major()) return std::nullopt;
+  if (e->protocol_major() != kProtocolMajor) return std::nullopt;
 
   Event out;
   out.sequence = e->sequence();
@@ -363,7 +353,7 @@ FrameCheck check_frame(const void* data, size_t size) {
   fb::Verifier verifier(static_cast<const uint8_t*>(data), size, 64, 1000000);
   if (!wire::VerifyFrameBuffer(verifier)) return FrameCheck::kMalformed;
   const wire::Frame* f = wire::GetFrame(data);
-  if (f->protocol_major() != protocol_major()) return FrameCheck::kWrongVersion;
+  if (f->protocol_major() != kProtocolMajor) return FrameCheck::kWrongVersion;
 
   // the arrays must hold particle_count entries of whatever they carry
   const size_t n = f->particle_count();
@@ -375,4 +365,4 @@ FrameCheck check_frame(const void* data, size_t size) {
   return FrameCheck::kOk;
 }
 
-}  // namespace sph::viewer
+}  // namespace sph::protocol

@@ -1,8 +1,8 @@
-#include "sph/protocol/param_codec.h"
+#include "sph/codec/param_codec.h"
 
 #include <variant>
 
-namespace sph::protocol {
+namespace sph::codec {
 namespace {
 
 wire::ParamType to_wire(ParamType t) {
@@ -111,4 +111,4 @@ std::optional<WireError> decode_param_values(
   return std::nullopt;
 }
 
-}  // namespace sph::protocol
+}  // namespace sph::codec

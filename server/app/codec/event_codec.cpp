@@ -1,16 +1,18 @@
-#include "sph/protocol/event_codec.h"
+#include "sph/codec/event_codec.h"
 
-#include "sph/protocol/frame_codec.h"
-#include "sph/protocol/param_codec.h"
+#include "sph/codec/frame_codec.h"
+#include "sph/codec/param_codec.h"
+#include "sph/protocol/clock.h"
 #include "sph/protocol/version.h"
 
-namespace sph::protocol {
+namespace sph::codec {
 
 template <class Body>
 Bytes EventEncoder::finish(flatbuffers::FlatBufferBuilder& fbb, wire::EventBody type,
                            flatbuffers::Offset<Body> body) {
-  wire::FinishEventBuffer(fbb, wire::CreateEvent(fbb, kProtocolMajor, kProtocolMinor, ++sequence_,
-                                                 wall_clock_ns(), type, body.Union()));
+  wire::FinishEventBuffer(
+      fbb, wire::CreateEvent(fbb, protocol::kProtocolMajor, protocol::kProtocolMinor, ++sequence_,
+                             protocol::wall_clock_ns(), type, body.Union()));
   return {fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize()};
 }
 
@@ -57,11 +59,4 @@ Bytes EventEncoder::simulation_reset(uint64_t request_id, uint64_t step) {
                 wire::CreateSimulationReset(fbb, request_id, step));
 }
 
-const wire::Event* verify_event(std::span<const uint8_t> bytes) {
-  if (bytes.size() < 8 || !wire::EventBufferHasIdentifier(bytes.data())) return nullptr;
-  flatbuffers::Verifier verifier(bytes.data(), bytes.size());
-  if (!wire::VerifyEventBuffer(verifier)) return nullptr;
-  return wire::GetEvent(bytes.data());
-}
-
-}  // namespace sph::protocol
+}  // namespace sph::codec

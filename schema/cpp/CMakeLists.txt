@@ -1,0 +1,20 @@
+# sph_protocol: the wire protocol in C++ without sockets and without the SPH core: request
+# encoders, the check of every inbound buffer, plain decoded values (messages.h) and the limits
+# the server enforces. The server, sph-viewer, sphctl, the tests and the benchmarks link it;
+# the server's adapters from core types live in server/app/codec.
+add_library(sph_protocol STATIC
+  src/messages.cpp
+  src/reply_codec.cpp
+  src/request_codec.cpp
+  src/verify.cpp
+  src/wire_error.cpp
+)
+target_include_directories(sph_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sph_protocol PUBLIC sph_wire PRIVATE sph_build_flags)
+
+# sph_client: the control channel's Lazy Pirate client and subscriber helpers over cppzmq, for
+# sphctl, the integration tests and the benchmarks (the viewer runs its own network thread).
+find_package(cppzmq REQUIRED)
+add_library(sph_client STATIC src/control_client.cpp)
+target_include_directories(sph_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sph_client PUBLIC sph_protocol cppzmq PRIVATE sph_build_flags)

@@ -1,0 +1,71 @@
+// The protocol library alone (sph_protocol, linked without the SPH core): what a client encodes
+// the server's checks accept, and the plain decoders read back what was encoded.
+#include <gtest/gtest.h>
+
+#include "sph/protocol/messages.h"
+#include "sph/protocol/reply_codec.h"
+#include "sph/protocol/request_codec.h"
+#include "sph/protocol/version.h"
+
+namespace sph::protocol {
+namespace {
+
+TEST(Messages, EveryRequestKindEncodesToAVerifiableRequest) {
+  for (int k = 0; k <= static_cast<int>(RequestKind::kSetColorField); ++k) {
+    Request r;
+    r.kind = static_cast<RequestKind>(k);
+    r.values = {number_value("viscosity", 1.5), vector_value("gravity", {0, -9.81, 0}),
+                choice_value("solver", "dfsph")};
+    r.scene = "tiny";
+    const Bytes b = encode_request(40 + k, r);
+    WireError e;
+    const wire::ControlRequest* q = verify_request(b, &e);
+    ASSERT_NE(q, nullptr) << request_kind_name(r.kind) << ": " << e.message;
+    EXPECT_EQ(q->request_id(), static_cast<uint64_t>(40 + k));
+    EXPECT_EQ(wire::EnumNameRequest(q->body_type()), request_kind_name(r.kind));
+  }
+}
+
+TEST(Messages, SetParamsValuesRoundTrip) {
+  const std::vector<ParamValue> in{number_value("viscosity", 1.5),
+                                   vector_value("gravity", {0, -9.81, 0}),
+                                   choice_value("solver", "dfsph")};
+  const Bytes b = encode_set_params(3, in);
+  WireError e;
+  const wire::ControlRequest* q = verify_request(b, &e);
+  ASSERT_NE(q, nullptr);
+  const auto* values = q->body_as_SetParams()->values();
+  ASSERT_EQ(values->size(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    const ParamValue out = decode_param_value(values->Get(static_cast<flatbuffers::uoffset_t>(i)));
+    EXPECT_EQ(format_value(out), format_value(in[i]));
+    EXPECT_EQ(out.name, in[i].name);
+    EXPECT_EQ(out.type, in[i].type);
+  }
+}
+
+TEST(Messages, ErrorReplyDecodesWithItsCodeName) {
+  const Bytes b = encode_error_reply(8, {wire::ErrorCode_OUT_OF_RANGE, "too big", "viscosity"});
+  const std::optional<Reply> r = decode_reply(b.data(), b.size());
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->request_id, 8u);
+  EXPECT_EQ(r->code_name, "OUT_OF_RANGE");
+  EXPECT_EQ(r->field, "viscosity");
+  EXPECT_FALSE(decode_event(b.data(), b.size()).has_value());  // another channel's identifier
+  EXPECT_EQ(check_frame(b.data(), b.size()), FrameCheck::kWrongIdentifier);
+}
+
+TEST(Messages, AssignmentsTakeTheDeclaredType) {
+  std::string error;
+  ParamDecl gravity;
+  gravity.name = "gravity";
+  gravity.type = ParamType::kVector3;
+  const auto v = parse_assignment("gravity=0,9.81,0", {gravity}, &error);
+  ASSERT_TRUE(v.has_value()) << error;
+  EXPECT_EQ(v->type, ParamType::kVector3);
+  EXPECT_DOUBLE_EQ(v->vector[1], 9.81);
+  EXPECT_FALSE(parse_assignment("gravity=1", {gravity}, &error).has_value());
+}
+
+}  // namespace
+}  // namespace sph::protocol
