@@ -6,6 +6,7 @@ add_library(sph_protocol STATIC
   src/messages.cpp
   src/reply_codec.cpp
   src/request_codec.cpp
+  src/text.cpp
   src/verify.cpp
   src/wire_error.cpp
 )

@@ -9,6 +9,7 @@ add_executable(sph_integration_tests
   control_test.cpp
   robustness_test.cpp
   pacing_test.cpp
+  hardening_test.cpp
 )
 target_link_libraries(sph_integration_tests PRIVATE sph_client GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_integration_tests PRIVATE

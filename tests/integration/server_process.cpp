@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -78,7 +79,9 @@ std::string field_after(const std::string& line, const std::string& key) {
 
 ServerProcess::ServerProcess(std::vector<std::string> args,
                              std::chrono::milliseconds startup_timeout) {
-  std::vector<std::string> argv{SPH_SERVER_EXE};
+  // SPH_SERVER_EXE in the environment runs another build (e.g. an older one) under these tests.
+  const char* exe = std::getenv("SPH_SERVER_EXE");
+  std::vector<std::string> argv{exe && *exe ? exe : SPH_SERVER_EXE};
   for (const char* flag : {"--frames", "--events", "--control"}) {
     if (!has_flag(args, flag)) {
       argv.push_back(flag);
@@ -128,6 +131,14 @@ std::optional<int> ServerProcess::wait(std::chrono::milliseconds timeout) {
   auto rc = wait_pid(pid_, timeout);
   if (rc) pid_ = -1;
   return rc;
+}
+
+const std::string& ServerProcess::read_output(std::chrono::milliseconds wait) {
+  const auto deadline = Clock::now() + wait;
+  while (stdout_fd_ >= 0 && Clock::now() < deadline) {
+    read_some(stdout_fd_, output_, std::chrono::milliseconds(20));
+  }
+  return output_;
 }
 
 long ServerProcess::rss_kb() const {

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
       "Exit status: 0 OK, 2 usage, 3 no reply within --timeout, 4 invalid reply,\n"
       "10 + the server's error code otherwise (11 MALFORMED, 12 UNSUPPORTED_VERSION,\n"
       "13 UNKNOWN_PARAM, 14 INVALID_VALUE, 15 OUT_OF_RANGE, 16 READ_ONLY,\n"
-      "17 INVALID_STATE, 18 SCENE_ERROR, 19 INTERNAL, 20 WRONG_TYPE)."};
+      "17 INVALID_STATE, 18 SCENE_ERROR, 19 INTERNAL, 20 WRONG_TYPE, 21 BUSY, 22 TOO_LARGE)."};
   app.add_option("--control", g.control, "Control endpoint")->capture_default_str();
   app.add_option("--events", g.events, "Events endpoint")->capture_default_str();
   app.add_option("--frames", g.frames, "Frames endpoint")->capture_default_str();

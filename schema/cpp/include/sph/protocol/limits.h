@@ -1,4 +1,6 @@
-// Every limit the server enforces on a client, declared once (see the README's "Limits").
+// Every limit the server enforces on a client, declared once. Each is answered with a typed
+// error naming the limit (see the README's "Limits"); none is a silent drop except the
+// disconnect cap, which guards the server's memory against a peer that sends far more.
 #pragma once
 
 #include <cstddef>
@@ -6,13 +8,19 @@
 
 namespace sph::protocol {
 
-// Largest ControlRequest the server accepts (ZMQ_MAXMSGSIZE): an inline scene fits easily.
+// Largest ControlRequest the server reads (an inline scene fits easily): larger ones are
+// answered TOO_LARGE.
 inline constexpr size_t kMaxRequestBytes = size_t{1} << 20;  // 1 MiB
+// A peer sending a message over this is disconnected by ZeroMQ (ZMQ_MAXMSGSIZE) unanswered.
+inline constexpr int64_t kDisconnectRequestBytes = int64_t{16} << 20;  // 16 MiB
 
-// Names remembered (per routing id) for ParamsChanged events.
+// Hello.client_name: at most this many bytes of printable UTF-8 (no control characters).
+// Longer is TOO_LARGE, unprintable is INVALID_VALUE.
+inline constexpr size_t kMaxClientNameBytes = 64;
+// Names remembered (per routing id) for ParamsChanged events; the oldest is forgotten first.
 inline constexpr size_t kMaxClientNames = 4096;
 
-// Requests waiting for the simulation thread; beyond this they are answered "busy".
+// Requests waiting for the simulation thread; beyond this they are answered BUSY.
 inline constexpr size_t kMaxQueuedRequests = 256;
 
 // Step.count: 1 ..= this (more is surely a typo, and holds the reply for hours): OUT_OF_RANGE.
