@@ -44,6 +44,19 @@ TEST(Messages, SetParamsValuesRoundTrip) {
   }
 }
 
+TEST(Messages, ABodylessRequestIsMalformedButKeepsItsRequestId) {
+  flatbuffers::FlatBufferBuilder fbb;
+  wire::FinishControlRequestBuffer(fbb, wire::CreateControlRequest(fbb, 77));
+  const Bytes b(fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize());
+  WireError e;
+  uint64_t id = 0;
+  EXPECT_EQ(verify_request(b, &e, &id), nullptr);
+  EXPECT_EQ(e.code, wire::ErrorCode_MALFORMED);
+  EXPECT_EQ(id, 77u);
+  EXPECT_EQ(verify_request(Bytes{1, 2, 3}, &e, &id), nullptr);
+  EXPECT_EQ(id, 0u);  // not verifiable: no id to trust
+}
+
 TEST(Messages, ErrorReplyDecodesWithItsCodeName) {
   const Bytes b = encode_error_reply(8, {wire::ErrorCode_OUT_OF_RANGE, "too big", "viscosity"});
   const std::optional<Reply> r = decode_reply(b.data(), b.size());

@@ -96,7 +96,9 @@ Bytes encode_set_color_field(uint64_t request_id, wire::ColorField field) {
                 wire::CreateSetColorField(fbb, field));
 }
 
-const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error) {
+const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error,
+                                           uint64_t* request_id) {
+  if (request_id) *request_id = 0;
   auto fail = [&](std::string why) -> const wire::ControlRequest* {
     if (error) *error = {wire::ErrorCode_MALFORMED, std::move(why), {}};
     return nullptr;
@@ -110,6 +112,7 @@ const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireE
     return fail("ControlRequest failed FlatBuffers verification");
   }
   const wire::ControlRequest* req = wire::GetControlRequest(bytes.data());
+  if (request_id) *request_id = req->request_id();
   // The Verifier accepts union types it does not know (forward compatibility); we cannot act
   // on them, so they are malformed for this server.
   if (req->body_type() == wire::Request_NONE || req->body_type() > wire::Request_MAX ||

@@ -113,14 +113,14 @@ void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
   protocol::Bytes payload(data, data + body.size());
 
   protocol::WireError error;
-  const wire::ControlRequest* req = protocol::verify_request(payload, &error);
+  uint64_t request_id = 0;
+  const wire::ControlRequest* req = protocol::verify_request(payload, &error, &request_id);
   if (!req) {
     log_.debug("malformed request (" + std::to_string(payload.size()) +
                " bytes): " + error.message);
-    send_reply(envelope, protocol::encode_error_reply(0, error));
+    send_reply(envelope, protocol::encode_error_reply(request_id, error));
     return;
   }
-  const uint64_t request_id = req->request_id();
   if (!channels_.requests.push({envelope, std::move(payload)}, protocol::kMaxQueuedRequests)) {
     send_reply(
         envelope,

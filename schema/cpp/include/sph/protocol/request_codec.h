@@ -29,8 +29,11 @@ Bytes encode_list_scenes(uint64_t request_id);
 Bytes encode_get_status(uint64_t request_id);
 Bytes encode_set_color_field(uint64_t request_id, wire::ColorField field);
 
-// The verified request, or nullptr with *error set (MALFORMED). The buffer must stay alive and
-// unchanged while the returned pointer is used, and be 8-byte aligned (copy zmq data first).
-const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error);
+// The verified request, or nullptr with *error set (MALFORMED). A buffer that verifies but has
+// no body or a body type this build does not know still sets *request_id (else 0), so the
+// error reply can carry it. The buffer must stay alive and unchanged while the returned pointer
+// is used, and be 8-byte aligned (copy zmq data first).
+const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error,
+                                           uint64_t* request_id = nullptr);
 
 }  // namespace sph::protocol
