@@ -19,6 +19,8 @@ constexpr int kHeartbeatIvlMs = 1000;
 constexpr int kHeartbeatTimeoutMs = 5000;
 // Inbound messages handled per wake-up before frames and replies get their turn.
 constexpr int kMaxRequestsPerPoll = 64;
+// On the way out, replies still queued get this long to reach the wire (LINGER is 0 otherwise).
+constexpr int kFinalLingerMs = 200;
 
 void common_options(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 0);
@@ -81,9 +83,11 @@ void IoLoop::run(const std::atomic<bool>& stop) {
     send_outbox();
     send_frame();
   }
-  // Flush what is queued (final batch frame, last replies); LINGER 0 bounds the wait.
+  // Flush what is queued (final batch frame, last replies: the simulation thread has stopped);
+  // the control socket lingers briefly so that those replies are not discarded on close.
   send_outbox();
   send_frame();
+  control_.set(zmq::sockopt::linger, kFinalLingerMs);
 }
 
 void IoLoop::receive_requests() {

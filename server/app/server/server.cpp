@@ -32,7 +32,7 @@ Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logge
 }
 
 void Server::start() {
-  io_thread_ = std::thread([this] { io_loop_->run(stop_); });
+  io_thread_ = std::thread([this] { io_loop_->run(io_stop_); });
   sim_thread_ = std::thread([this] {
     sim_loop_->run(stop_);
     // Batch mode ends the loop by itself; the I/O thread flushes the final frame on its way out.
@@ -43,8 +43,9 @@ void Server::start() {
 void Server::stop() {
   stop_.store(true);
   channels_.requests.interrupt();
-  channels_.io_wakeup.notify();
   if (sim_thread_.joinable()) sim_thread_.join();
+  io_stop_.store(true);
+  channels_.io_wakeup.notify();
   if (io_thread_.joinable()) io_thread_.join();
 }
 

@@ -37,7 +37,10 @@ class Server {
   Channels channels_;
   std::unique_ptr<IoLoop> io_loop_;
   std::unique_ptr<SimLoop> sim_loop_;
+  // The simulation thread stops first; the I/O thread only after it, so that the replies the
+  // simulation made on its way out (a Step's "server stopping") are still flushed.
   std::atomic<bool> stop_{false};
+  std::atomic<bool> io_stop_{false};
   std::thread sim_thread_;
   std::thread io_thread_;
 };
