@@ -2,6 +2,7 @@
 #include <cmath>
 #include <random>
 
+#include "sph/protocol/limits.h"
 #include "test_session.h"
 
 namespace sph::test {
@@ -148,10 +149,14 @@ TEST_F(Control, GarbageIsMalformedAndTheServerKeepsGoing) {
     EXPECT_EQ(r.get()->code(), wire::ErrorCode_MALFORMED) << j.size() << " bytes";
   }
 
-  // Oversized: ZMQ_MAXMSGSIZE disconnects the sender; no reply, no harm.
+  // Oversized: over kMaxRequestBytes is answered TOO_LARGE; over the disconnect cap
+  // ZMQ_MAXMSGSIZE drops the sender: no reply, no harm.
   {
     Session big(server_->endpoints(), 1000ms);
     auto r = big.control.request(Bytes(2 << 20, 0x55));
+    ASSERT_EQ(r.status, client::Reply::Status::kOk);
+    EXPECT_EQ(r.get()->code(), wire::ErrorCode_TOO_LARGE);
+    r = big.control.request(Bytes(protocol::kDisconnectRequestBytes + 1, 0x55));
     EXPECT_EQ(r.status, client::Reply::Status::kTimeout);
   }
   // Still answering, still stepping, still publishing.

@@ -43,7 +43,9 @@ IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
   frames_.set(zmq::sockopt::sndhwm, kFrameSendHwm);
   events_.set(zmq::sockopt::sndhwm, kEventSendHwm);
   control_.set(zmq::sockopt::router_mandatory, 1);
-  control_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(protocol::kMaxRequestBytes));
+  // Up to the disconnect cap a request is read, so that one over kMaxRequestBytes can be
+  // answered TOO_LARGE; beyond it ZeroMQ drops the peer (the guard for the server's memory).
+  control_.set(zmq::sockopt::maxmsgsize, protocol::kDisconnectRequestBytes);
 }
 
 std::optional<std::string> IoLoop::bind() {
@@ -119,6 +121,15 @@ void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
   protocol::WireError error;
   uint64_t request_id = 0;
   const wire::ControlRequest* req = protocol::verify_request(payload, &error, &request_id);
+  if (payload.size() > protocol::kMaxRequestBytes) {
+    send_reply(envelope, protocol::encode_error_reply(
+                             request_id, {wire::ErrorCode_TOO_LARGE,
+                                          "request of " + std::to_string(payload.size()) +
+                                              " bytes exceeds the limit of " +
+                                              std::to_string(protocol::kMaxRequestBytes),
+                                          {}}));
+    return;
+  }
   if (!req) {
     log_.debug("malformed request (" + std::to_string(payload.size()) +
                " bytes): " + error.message);
@@ -126,10 +137,12 @@ void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
     return;
   }
   if (!channels_.requests.push({envelope, std::move(payload)}, protocol::kMaxQueuedRequests)) {
-    send_reply(
-        envelope,
-        protocol::encode_error_reply(
-            request_id, {wire::ErrorCode_INTERNAL, "server busy: too many queued requests", {}}));
+    send_reply(envelope,
+               protocol::encode_error_reply(
+                   request_id, {wire::ErrorCode_BUSY,
+                                "server busy: " + std::to_string(protocol::kMaxQueuedRequests) +
+                                    " requests already queued; retry later",
+                                {}}));
   }
 }
 
