@@ -16,6 +16,7 @@ using protocol::Bytes;
 using protocol::ReplyHead;
 using protocol::WireError;
 
+using protocol::kMaxClientNameBytes;
 using protocol::kMaxClientNames;
 using protocol::kMaxStepCount;
 
@@ -143,6 +144,18 @@ void ControlHandler::finish_stepping(wire::ErrorCode code, const std::string& me
   }
 }
 
+void ControlHandler::remember_name(const std::string& routing_id, std::string name) {
+  // ROUTER does not say when a peer leaves, so the table is bounded instead: the oldest name
+  // is forgotten first (at most kMaxClientNames * kMaxClientNameBytes of names).
+  const auto [it, added] = client_names_.insert_or_assign(routing_id, std::move(name));
+  if (!added) return;
+  name_order_.push_back(routing_id);
+  if (name_order_.size() > kMaxClientNames) {
+    client_names_.erase(name_order_.front());
+    name_order_.pop_front();
+  }
+}
+
 std::string ControlHandler::client_name(const Envelope& env) const {
   if (env.empty()) return {};
   const auto it = client_names_.find(env.front());
@@ -171,9 +184,13 @@ Bytes ControlHandler::hello(const wire::Hello& req, ReplyHead head, const Envelo
                    std::to_string(req.protocol_minor()) + ", server speaks " +
                    std::to_string(protocol::kProtocolMajor) + "." +
                    std::to_string(protocol::kProtocolMinor);
+  } else if (req.client_name() && req.client_name()->size() > kMaxClientNameBytes) {
+    head.code = wire::ErrorCode_TOO_LARGE;
+    head.message = "client_name of " + std::to_string(req.client_name()->size()) +
+                   " bytes exceeds the limit of " + std::to_string(kMaxClientNameBytes);
+    head.field = "client_name";
   } else if (!env.empty() && req.client_name()) {
-    if (client_names_.size() >= kMaxClientNames) client_names_.clear();
-    client_names_[env.front()] = req.client_name()->str();
+    remember_name(env.front(), req.client_name()->str());
   }
   // The body travels with an UNSUPPORTED_VERSION reply too: the client learns our version.
   Builder fbb(4096);

@@ -3,6 +3,7 @@
 // A request that fails changes nothing.
 #pragma once
 
+#include <deque>
 #include <string>
 #include <unordered_map>
 
@@ -51,6 +52,7 @@ class ControlHandler {
   protocol::Bytes values_reply(protocol::ReplyHead head);
   void reply(const Envelope& env, protocol::Bytes payload);
   std::string client_name(const Envelope& env) const;
+  void remember_name(const std::string& routing_id, std::string name);
 
   const ServerOptions& options_;
   const Endpoints& endpoints_;
@@ -59,6 +61,7 @@ class ControlHandler {
   codec::EventEncoder& events_;
   Logger& log_;
   std::unordered_map<std::string, std::string> client_names_;  // routing id -> Hello name
+  std::deque<std::string> name_order_;                         // routing ids, oldest first
 };
 
 }  // namespace sph::server
