@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <cstring>
+#include <sstream>
 #include <thread>
 
 #include "sph/protocol/limits.h"
@@ -86,7 +87,10 @@ TEST(Hardening, UnprintableHelloNameIsRefusedAndCannotForgeALogLine) {
             wire::ErrorCode_OK);
   const std::string log = server.read_output(500ms);
   EXPECT_EQ(log.find("\nsph-server: error: forged"), std::string::npos) << log;
-  EXPECT_TRUE(protocol::is_printable_utf8(log.substr(log.find("listening")))) << log;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_TRUE(protocol::is_printable_utf8(line)) << line;
+  }
 }
 
 // 3. A verifiable request without a body, or with a body type this build does not know, is

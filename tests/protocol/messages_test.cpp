@@ -5,6 +5,7 @@
 #include "sph/protocol/messages.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/protocol/request_codec.h"
+#include "sph/protocol/text.h"
 #include "sph/protocol/version.h"
 
 namespace sph::protocol {
@@ -78,6 +79,17 @@ TEST(Messages, AssignmentsTakeTheDeclaredType) {
   EXPECT_EQ(v->type, ParamType::kVector3);
   EXPECT_DOUBLE_EQ(v->vector[1], 9.81);
   EXPECT_FALSE(parse_assignment("gravity=1", {gravity}, &error).has_value());
+}
+
+TEST(Text, PrintableUtf8AndItsEscapes) {
+  EXPECT_TRUE(is_printable_utf8("viewer 2 \xc3\xa9t\xc3\xa9 \xe2\x82\xac \xf0\x9f\x8c\x8a"));
+  EXPECT_TRUE(is_printable_utf8(""));
+  for (const char* bad :
+       {"a\nb", "\x1b[2K", "\x7f", "\xff", "\xc0\xaf", "\xed\xa0\x80", "\xc2\x85", "\xe2\x82"}) {
+    EXPECT_FALSE(is_printable_utf8(bad)) << escape_unprintable(bad);
+    EXPECT_TRUE(is_printable_utf8(escape_unprintable(bad))) << escape_unprintable(bad);
+  }
+  EXPECT_EQ(escape_unprintable("x\nsph-server: \xff\\"), "x\\x0asph-server: \\xff\\\\");
 }
 
 }  // namespace

@@ -1,11 +1,18 @@
 #include "sph/protocol/reply_codec.h"
 
+#include "sph/protocol/text.h"
+
 namespace sph::protocol {
 
 Bytes finish_reply(flatbuffers::FlatBufferBuilder& fbb, const ReplyHead& head,
                    wire::ReplyBody body_type, flatbuffers::Offset<void> body) {
-  const auto message = fbb.CreateString(head.message);
-  const auto field = fbb.CreateString(head.field);
+  // Messages quote what the client sent (names, values): always valid, printable UTF-8 on the
+  // wire.
+  auto clean = [](const std::string& s) {
+    return is_printable_utf8(s) ? s : escape_unprintable(s);
+  };
+  const auto message = fbb.CreateString(clean(head.message));
+  const auto field = fbb.CreateString(clean(head.field));
   wire::FinishControlReplyBuffer(
       fbb, wire::CreateControlReply(fbb, head.request_id, head.code, message, field,
                                     head.applied_step, body_type, body));

@@ -6,6 +6,7 @@
 #include "sph/codec/error_codec.h"
 #include "sph/codec/param_codec.h"
 #include "sph/protocol/limits.h"
+#include "sph/protocol/text.h"
 #include "sph/protocol/version.h"
 #include "sph/scene_files.h"
 
@@ -189,6 +190,12 @@ Bytes ControlHandler::hello(const wire::Hello& req, ReplyHead head, const Envelo
     head.message = "client_name of " + std::to_string(req.client_name()->size()) +
                    " bytes exceeds the limit of " + std::to_string(kMaxClientNameBytes);
     head.field = "client_name";
+  } else if (req.client_name() && !protocol::is_printable_utf8(req.client_name()->string_view())) {
+    // It would be repeated in the log and in events: no control characters, no invalid UTF-8.
+    head.code = wire::ErrorCode_INVALID_VALUE;
+    head.message = "client_name must be printable UTF-8 (no control characters): '" +
+                   protocol::escape_unprintable(req.client_name()->string_view()) + "'";
+    head.field = "client_name";
   } else if (!env.empty() && req.client_name()) {
     remember_name(env.front(), req.client_name()->str());
   }
@@ -330,7 +337,9 @@ Bytes ControlHandler::load_scene(const wire::LoadScene& req, ReplyHead head, con
     set_run_state(wire::RunState_Paused);
   }
   state_.sim = std::move(sim.value());
-  state_.scene_name = scene.value().name;
+  // An inline scene's name is the client's text: it reaches the log, events and frames escaped.
+  const std::string& name = scene.value().name;
+  state_.scene_name = protocol::is_printable_utf8(name) ? name : protocol::escape_unprintable(name);
   state_.repace = true;
   head.applied_step = 0;
   const auto count = static_cast<uint32_t>(state_.sim->particles().size());

@@ -3,6 +3,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <string>
+
+#include "sph/protocol/text.h"
 
 namespace sph::server {
 namespace {
@@ -29,8 +32,11 @@ void Logger::write(LogLevel level, std::string_view message) {
   if (!enabled(level)) return;
   std::lock_guard lock(mutex_);
   if (status_shown_) std::fputs("\r\033[K", stderr);
-  std::fprintf(stderr, "sph-server: %s: %.*s\n", level_name(level),
-               static_cast<int>(message.size()), message.data());
+  // One entry, one line: text from clients (names, values) can never forge another line.
+  const std::string clean = protocol::is_printable_utf8(message)
+                                ? std::string(message)
+                                : protocol::escape_unprintable(message);
+  std::fprintf(stderr, "sph-server: %s: %s\n", level_name(level), clean.c_str());
   status_shown_ = false;
 }
 
