@@ -134,9 +134,11 @@ TEST(Hardening, SigtermDuringAStepStillAnswersIt) {
   EXPECT_NE(step.get()->message()->str().find("stopping"), std::string::npos);
 }
 
-// 5. More requests in flight than the queue holds: the excess is BUSY, never INTERNAL.
+// 5. More requests in flight than the queue holds: the excess is BUSY, never INTERNAL, and
+// every request is answered unless the client let kMaxUnreadReplies pile up, in which case
+// the server logs each reply it had to drop.
 TEST(Hardening, OverloadIsAnsweredBusy) {
-  ServerProcess server(tiny_args());
+  ServerProcess server({"--scene", "tiny", "--threads", "1", "--log-level", "debug"});
   ASSERT_TRUE(server.ok()) << server.output();
   zmq::context_t ctx(1);
   zmq::socket_t dealer(ctx, zmq::socket_type::dealer);
@@ -164,10 +166,12 @@ TEST(Hardening, OverloadIsAnsweredBusy) {
     while (count(0ms)) {
     }
   }
-  while (answered < kRequests && count(10s)) {
+  while (answered < kRequests && count(3s)) {
   }
-  // Not every reply always arrives: about 1 run in 3 here loses the last 244 of 10,000 without a
-  // "reply dropped" in the server's log (not yet understood; see the commit message).
+  const std::string& log = server.read_output(500ms);
+  int dropped = 0;
+  for (size_t p = 0; (p = log.find("reply dropped", p)) != std::string::npos; ++p) ++dropped;
+  EXPECT_EQ(answered + dropped, kRequests) << dropped << " replies dropped";
   EXPECT_GT(answered, kRequests / 2);
   EXPECT_EQ(internal, 0);
   EXPECT_GT(busy, 0) << "the queue never filled; the test proves nothing";

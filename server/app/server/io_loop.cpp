@@ -43,6 +43,7 @@ IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
   frames_.set(zmq::sockopt::sndhwm, kFrameSendHwm);
   events_.set(zmq::sockopt::sndhwm, kEventSendHwm);
   control_.set(zmq::sockopt::router_mandatory, 1);
+  control_.set(zmq::sockopt::sndhwm, protocol::kMaxUnreadReplies);
   // Up to the disconnect cap a request is read, so that one over kMaxRequestBytes can be
   // answered TOO_LARGE; beyond it ZeroMQ drops the peer (the guard for the server's memory).
   control_.set(zmq::sockopt::maxmsgsize, protocol::kDisconnectRequestBytes);
@@ -147,13 +148,19 @@ void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
 }
 
 void IoLoop::send_reply(const Envelope& envelope, const protocol::Bytes& payload) {
+  // ROUTER_MANDATORY: a client that went away throws EHOSTUNREACH; one with kMaxUnreadReplies
+  // unread replies gets EAGAIN, which cppzmq reports as an empty result, not an exception.
+  // Either way the reply cannot be delivered; it is dropped and counted in the log.
   try {
+    bool sent = true;
     for (const std::string& part : envelope) {
-      control_.send(zmq::buffer(part), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+      sent = sent &&
+             control_.send(zmq::buffer(part), zmq::send_flags::sndmore | zmq::send_flags::dontwait)
+                 .has_value();
     }
-    control_.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+    sent = sent && control_.send(zmq::buffer(payload), zmq::send_flags::dontwait).has_value();
+    if (!sent) log_.debug("reply dropped: the client has too many unread replies");
   } catch (const zmq::error_t& e) {
-    // ROUTER_MANDATORY: the client went away (EHOSTUNREACH) or is not reading (EAGAIN).
     log_.debug(std::string("reply dropped: ") + e.what());
   }
 }

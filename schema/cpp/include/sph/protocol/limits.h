@@ -23,6 +23,10 @@ inline constexpr size_t kMaxClientNames = 4096;
 // Requests waiting for the simulation thread; beyond this they are answered BUSY.
 inline constexpr size_t kMaxQueuedRequests = 256;
 
+// Replies queued for one client that is not reading them (ZMQ_SNDHWM on the control socket);
+// beyond this its replies are dropped (logged at debug): there is no room to say why.
+inline constexpr int kMaxUnreadReplies = 1000;
+
 // Step.count: 1 ..= this (more is surely a typo, and holds the reply for hours): OUT_OF_RANGE.
 inline constexpr uint32_t kMaxStepCount = 10'000'000;
 
