@@ -22,7 +22,31 @@
 namespace sph::viewer {
 
 // Requests, replies, events and parameter values are the protocol library's plain types.
-using namespace sph::protocol;
+using protocol::check_frame;
+using protocol::color_field_name;
+using protocol::color_field_unit;
+using protocol::decode_event;
+using protocol::decode_reply;
+using protocol::decode_stats;
+using protocol::encode_request;
+using protocol::Event;
+using protocol::EventKind;
+using protocol::format_value;
+using protocol::FrameCheck;
+using protocol::kColorFieldCount;
+using protocol::Mutability;
+using protocol::ParamDecl;
+using protocol::ParamType;
+using protocol::ParamValue;
+using protocol::parse_assignment;
+using protocol::Reply;
+using protocol::Request;
+using protocol::request_kind_name;
+using protocol::RequestKind;
+using protocol::run_state_name;
+using protocol::RunState;
+using protocol::Stats;
+using protocol::Status;
 
 struct Endpoints {
   std::string frames = "tcp://127.0.0.1:5555";
