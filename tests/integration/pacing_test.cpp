@@ -54,7 +54,7 @@ TEST(Pacing, TooSlowForRealtimeReportsTheRatio) {
   Session s(server.endpoints());
   zmq::socket_t events = s.subscribe_events();
   std::this_thread::sleep_for(300ms);  // the subscription reaches the server (slow joiner)
-  const std::vector<ParamUpdate> small_step = {{"time_step", 1e-5}};
+  const std::vector<ParamValue> small_step = {number_value("time_step", 1e-5)};
   auto r = s.request([&](uint64_t id) { return protocol::encode_set_params(id, small_step); });
   ASSERT_NE(s.must(r), nullptr);
   EXPECT_EQ(r.get()->code(), wire::ErrorCode_OK);

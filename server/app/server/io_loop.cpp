@@ -2,6 +2,9 @@
 
 #include <chrono>
 
+#include "sph/codec/frame_codec.h"
+#include "sph/protocol/clock.h"
+#include "sph/protocol/limits.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/protocol/version.h"
 
@@ -16,6 +19,8 @@ constexpr int kHeartbeatIvlMs = 1000;
 constexpr int kHeartbeatTimeoutMs = 5000;
 // Inbound messages handled per wake-up before frames and replies get their turn.
 constexpr int kMaxRequestsPerPoll = 64;
+// On the way out, replies still queued get this long to reach the wire (LINGER is 0 otherwise).
+constexpr int kFinalLingerMs = 200;
 
 void common_options(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 0);
@@ -38,7 +43,10 @@ IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
   frames_.set(zmq::sockopt::sndhwm, kFrameSendHwm);
   events_.set(zmq::sockopt::sndhwm, kEventSendHwm);
   control_.set(zmq::sockopt::router_mandatory, 1);
-  control_.set(zmq::sockopt::maxmsgsize, protocol::kMaxRequestBytes);
+  control_.set(zmq::sockopt::sndhwm, protocol::kMaxUnreadReplies);
+  // Up to the disconnect cap a request is read, so that one over kMaxRequestBytes can be
+  // answered TOO_LARGE; beyond it ZeroMQ drops the peer (the guard for the server's memory).
+  control_.set(zmq::sockopt::maxmsgsize, protocol::kDisconnectRequestBytes);
 }
 
 std::optional<std::string> IoLoop::bind() {
@@ -78,9 +86,11 @@ void IoLoop::run(const std::atomic<bool>& stop) {
     send_outbox();
     send_frame();
   }
-  // Flush what is queued (final batch frame, last replies); LINGER 0 bounds the wait.
+  // Flush what is queued (final batch frame, last replies: the simulation thread has stopped);
+  // the control socket lingers briefly so that those replies are not discarded on close.
   send_outbox();
   send_frame();
+  control_.set(zmq::sockopt::linger, kFinalLingerMs);
 }
 
 void IoLoop::receive_requests() {
@@ -110,30 +120,47 @@ void IoLoop::handle_request(std::vector<zmq::message_t>& parts) {
   protocol::Bytes payload(data, data + body.size());
 
   protocol::WireError error;
-  const wire::ControlRequest* req = protocol::verify_request(payload, &error);
+  uint64_t request_id = 0;
+  const wire::ControlRequest* req = protocol::verify_request(payload, &error, &request_id);
+  if (payload.size() > protocol::kMaxRequestBytes) {
+    send_reply(envelope, protocol::encode_error_reply(
+                             request_id, {wire::ErrorCode_TOO_LARGE,
+                                          "request of " + std::to_string(payload.size()) +
+                                              " bytes exceeds the limit of " +
+                                              std::to_string(protocol::kMaxRequestBytes),
+                                          {}}));
+    return;
+  }
   if (!req) {
     log_.debug("malformed request (" + std::to_string(payload.size()) +
                " bytes): " + error.message);
-    send_reply(envelope, protocol::encode_error_reply(0, error));
+    send_reply(envelope, protocol::encode_error_reply(request_id, error));
     return;
   }
-  const uint64_t request_id = req->request_id();
-  if (!channels_.requests.push({envelope, std::move(payload)}, kMaxQueuedRequests)) {
-    send_reply(
-        envelope,
-        protocol::encode_error_reply(
-            request_id, {wire::ErrorCode_INTERNAL, "server busy: too many queued requests", {}}));
+  if (!channels_.requests.push({envelope, std::move(payload)}, protocol::kMaxQueuedRequests)) {
+    send_reply(envelope,
+               protocol::encode_error_reply(
+                   request_id, {wire::ErrorCode_BUSY,
+                                "server busy: " + std::to_string(protocol::kMaxQueuedRequests) +
+                                    " requests already queued; retry later",
+                                {}}));
   }
 }
 
 void IoLoop::send_reply(const Envelope& envelope, const protocol::Bytes& payload) {
+  // ROUTER_MANDATORY: a client that went away throws EHOSTUNREACH; one with kMaxUnreadReplies
+  // unread replies gets EAGAIN, which cppzmq reports as an empty result, not an exception.
+  // Either way the reply cannot be delivered; it is dropped and counted in the log.
   try {
+    bool sent = true;
     for (const std::string& part : envelope) {
-      control_.send(zmq::buffer(part), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+      sent = sent &&
+             control_.send(zmq::buffer(part), zmq::send_flags::sndmore | zmq::send_flags::dontwait)
+                 .has_value();
     }
-    control_.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+    sent = sent && control_.send(zmq::buffer(payload), zmq::send_flags::dontwait).has_value();
+    if (!sent) log_.debug("reply dropped: the client has too many unread replies");
   } catch (const zmq::error_t& e) {
-    // ROUTER_MANDATORY: the client went away (EHOSTUNREACH) or is not reading (EAGAIN).
     log_.debug(std::string("reply dropped: ") + e.what());
   }
 }
@@ -155,11 +182,11 @@ void IoLoop::send_outbox() {
 
 void IoLoop::send_frame() {
   if (!channels_.frames.take(snapshot_)) return;
-  protocol::FrameEncoding enc;
+  codec::FrameEncoding enc;
   enc.sequence = ++frame_sequence_;
   enc.publish_time_ns = protocol::wall_clock_ns();
   enc.quantize = options_.quantize;
-  protocol::encode_frame(snapshot_, enc, frame_builder_);
+  codec::encode_frame(snapshot_, enc, frame_builder_);
   try {
     // Single-part, so subscribers may use ZMQ_CONFLATE.
     frames_.send(zmq::buffer(frame_builder_.GetBufferPointer(), frame_builder_.GetSize()),

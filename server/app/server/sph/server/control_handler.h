@@ -3,10 +3,11 @@
 // A request that fails changes nothing.
 #pragma once
 
+#include <deque>
 #include <string>
 #include <unordered_map>
 
-#include "sph/protocol/event_codec.h"
+#include "sph/codec/event_codec.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/server/channels.h"
 #include "sph/server/endpoints.h"
@@ -19,7 +20,7 @@ namespace sph::server {
 class ControlHandler {
  public:
   ControlHandler(const ServerOptions& options, const Endpoints& endpoints, SimState& state,
-                 Channels& channels, protocol::EventEncoder& events, Logger& log);
+                 Channels& channels, codec::EventEncoder& events, Logger& log);
 
   void handle(const InboundRequest& request);
 
@@ -51,14 +52,16 @@ class ControlHandler {
   protocol::Bytes values_reply(protocol::ReplyHead head);
   void reply(const Envelope& env, protocol::Bytes payload);
   std::string client_name(const Envelope& env) const;
+  void remember_name(const std::string& routing_id, std::string name);
 
   const ServerOptions& options_;
   const Endpoints& endpoints_;
   SimState& state_;
   Channels& channels_;
-  protocol::EventEncoder& events_;
+  codec::EventEncoder& events_;
   Logger& log_;
   std::unordered_map<std::string, std::string> client_names_;  // routing id -> Hello name
+  std::deque<std::string> name_order_;                         // routing ids, oldest first
 };
 
 }  // namespace sph::server

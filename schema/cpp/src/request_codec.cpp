@@ -1,6 +1,5 @@
 #include "sph/protocol/request_codec.h"
 
-#include "sph/protocol/param_codec.h"
 #include "sph/protocol/version.h"
 
 namespace sph::protocol {
@@ -48,10 +47,10 @@ Bytes encode_get_params(uint64_t request_id, std::span<const std::string> names)
   return finish(fbb, request_id, wire::Request_GetParams, wire::CreateGetParams(fbb, vec));
 }
 
-Bytes encode_set_params(uint64_t request_id, std::span<const ParamUpdate> updates) {
+Bytes encode_set_params(uint64_t request_id, std::span<const ParamValue> values) {
   flatbuffers::FlatBufferBuilder fbb(256);
-  ParamValueOffsets offs;
-  for (const auto& u : updates) offs.push_back(encode_param_value(fbb, u.name, u.value));
+  std::vector<flatbuffers::Offset<wire::ParamValue>> offs;
+  for (const ParamValue& v : values) offs.push_back(encode_param_value(fbb, v));
   const auto vec = fbb.CreateVector(offs);
   return finish(fbb, request_id, wire::Request_SetParams, wire::CreateSetParams(fbb, vec));
 }
@@ -97,7 +96,9 @@ Bytes encode_set_color_field(uint64_t request_id, wire::ColorField field) {
                 wire::CreateSetColorField(fbb, field));
 }
 
-const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error) {
+const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireError* error,
+                                           uint64_t* request_id) {
+  if (request_id) *request_id = 0;
   auto fail = [&](std::string why) -> const wire::ControlRequest* {
     if (error) *error = {wire::ErrorCode_MALFORMED, std::move(why), {}};
     return nullptr;
@@ -111,6 +112,7 @@ const wire::ControlRequest* verify_request(std::span<const uint8_t> bytes, WireE
     return fail("ControlRequest failed FlatBuffers verification");
   }
   const wire::ControlRequest* req = wire::GetControlRequest(bytes.data());
+  if (request_id) *request_id = req->request_id();
   // The Verifier accepts union types it does not know (forward compatibility); we cannot act
   // on them, so they are malformed for this server.
   if (req->body_type() == wire::Request_NONE || req->body_type() > wire::Request_MAX ||
