@@ -1,10 +1,17 @@
 // The narrow interface every pressure solver implements (cf. SPlisHSPlasH's TimeStep). The
 // simulation sorts the particles into grid order before each step; the solver then computes
 // density, forces and integrates, using the grid for neighbours.
+//
+// Position-based solvers (PBF) need their neighbours on the positions they predict, not on the
+// positions before the step: with substeps(params) > 0 the simulation splits a step into that
+// many substeps of time_step / substeps and runs predict(), the sort (which permutes
+// sorted_arrays() along with the state) and step() for each.
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string_view>
+#include <vector>
 
 #include "sph/neighbor_grid.h"
 #include "sph/params.h"
@@ -50,6 +57,16 @@ class Solver {
   // True when the solver wants SolverContext::boundary (boundary particles instead of the
   // wall clamp).
   virtual bool uses_boundary() const { return false; }
+
+  // Substeps per step for solvers that predict positions before the neighbour search; 0 (the
+  // default) means the plain path: sort, then one step() of the solver's own dt.
+  virtual int substeps(const Params&) const { return 0; }
+  // Moves the state to the positions predicted for a substep of dt, keeping what step() needs
+  // of the start (in sorted_arrays()). Called before the sort, so it sees no grid.
+  virtual void predict(const Params&, const Box& /*domain*/, ParticleState&, double /*dt*/,
+                       int /*threads*/) {}
+  // Per-particle arrays (of the state's size) that the sort must permute along with the state.
+  virtual std::span<std::vector<float>* const> sorted_arrays() { return {}; }
 };
 
 std::unique_ptr<Solver> make_solver(SolverKind kind);

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -127,6 +128,16 @@ void Simulation::sort_by_cell() {
     for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
     a->swap(scratch_f_);
   }
+  // The solver's own per-particle arrays that outlive the sort (a predicting solver's start
+  // positions); none for the others.
+  for (std::vector<float>* a : solver_->sorted_arrays()) {
+    assert(a->size() == n);
+    const float* src = a->data();
+    float* dst = scratch_f_.data();
+#pragma omp parallel for num_threads(team) schedule(static)
+    for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
+    a->swap(scratch_f_);
+  }
   scratch_u_.resize(n);
   {
     const uint32_t* src = state_.id.data();
@@ -139,7 +150,6 @@ void Simulation::sort_by_cell() {
 
 const StepStats& Simulation::step() {
   const auto t0 = std::chrono::steady_clock::now();
-  sort_by_cell();
   const int team = team_size();
   // Boundary particles are sampled once per spacing / smoothing length (a no-op otherwise).
   const BoundaryModel* boundary = nullptr;
@@ -149,7 +159,25 @@ const StepStats& Simulation::step() {
     boundary = &boundary_;
   }
   const SolverContext ctx{params_, scene_.domain, grid_, team, boundary};
-  const SolverStepInfo info = solver_->step(ctx, state_);
+  SolverStepInfo info;
+  if (const int substeps = solver_->substeps(params_); substeps == 0) {
+    sort_by_cell();
+    info = solver_->step(ctx, state_);
+  } else {
+    // Predict, search the neighbours where the particles will be, solve; per substep. The
+    // info adds up dt and iterations, averages the compression and keeps the last neighbours.
+    const double dt = params_.time_step / substeps;
+    for (int k = 0; k < substeps; ++k) {
+      solver_->predict(params_, scene_.domain, state_, dt, team);
+      sort_by_cell();
+      const SolverStepInfo sub = solver_->step(ctx, state_);
+      info.dt += sub.dt;
+      info.avg_neighbors = sub.avg_neighbors;
+      info.avg_compression += sub.avg_compression / substeps;
+      info.density_iterations += sub.density_iterations;
+      info.density_residual += sub.density_residual / substeps;
+    }
+  }
   solver_info_ = info;
   if (params_.velocity_damping > 0) {
     // Linear drag dv/dt = -zeta v over the step, exactly: a settling aid, off by default.
