@@ -13,6 +13,7 @@ add_library(sph_core STATIC
   src/surface_tension_akinci2013.cpp
   src/solver_wcsph_becker2007.cpp
   src/solver_dfsph_bender2015.cpp
+  src/solver_pbf_macklin2013.cpp
   src/simulation.cpp
 )
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

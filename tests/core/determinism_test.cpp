@@ -2,6 +2,8 @@
 // form makes 1 and 2 threads identical too.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "sph/simulation.h"
 #include "test_scenes.h"
 
@@ -25,6 +27,25 @@ TEST(Determinism, OneAndTwoThreadsHashEqual) {
   const uint64_t one = run_hash(scene, 1, 40);
   EXPECT_EQ(one, run_hash(scene, 2, 40));
   EXPECT_EQ(one, run_hash(scene, 3, 40));
+}
+
+// Position Based Fluids sorts once per substep on predicted positions (Solver::predict): the
+// same guarantees, at its 1/60 s step.
+sph::Scene pbf(const std::string& name) {
+  sph::Scene scene = sph::test::shipped_scene(name);
+  scene.params.solver = sph::SolverKind::kPbfMacklin2013;
+  scene.params.time_step = 1.0 / 60.0;
+  return scene;
+}
+
+TEST(Determinism, PbfTwoRunsHashEqual) {
+  const auto scene = pbf("tiny");
+  EXPECT_EQ(run_hash(scene, 2, 60), run_hash(scene, 2, 60));
+}
+
+TEST(Determinism, PbfOneAndTwoThreadsHashEqual) {
+  const auto scene = pbf("dam_break");
+  EXPECT_EQ(run_hash(scene, 1, 4), run_hash(scene, 2, 4));
 }
 
 TEST(Determinism, TwoSimulationsInOneProcessDoNotInteract) {

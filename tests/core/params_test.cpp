@@ -39,7 +39,7 @@ TEST(Params, RegistryIsCompleteAndConsistent) {
 TEST(Params, EverySolverChoiceBuildsThatSolver) {
   const sph::ParamDecl* decl = sph::find_param("solver");
   ASSERT_NE(decl, nullptr);
-  ASSERT_EQ(decl->choices.size(), 3u);
+  ASSERT_EQ(decl->choices.size(), 4u);
   for (std::string_view choice : decl->choices) {
     const std::vector<ParamUpdate> update = {{"solver", std::string(choice)}};
     auto p = sph::apply_param_updates(Params{}, update);

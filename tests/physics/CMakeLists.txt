@@ -5,6 +5,7 @@ add_executable(sph_physics_tests
   wcsph_validation_test.cpp
   dfsph_validation_test.cpp
   hydrostatic_tank_test.cpp
+  pbf_validation_test.cpp
 )
 target_link_libraries(sph_physics_tests PRIVATE sph_core sph_scene_io GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_physics_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")

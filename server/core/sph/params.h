@@ -16,7 +16,12 @@
 
 namespace sph {
 
-enum class SolverKind : uint8_t { kMuller2003, kWcsphBecker2007, kDfsphBender2015 };
+enum class SolverKind : uint8_t {
+  kMuller2003,
+  kWcsphBecker2007,
+  kDfsphBender2015,
+  kPbfMacklin2013
+};
 
 std::string_view solver_name(SolverKind kind);
 
@@ -30,6 +35,7 @@ struct Params {
   // [-] factor on negative pressures: 1 is Müller 2003 exactly (p = k (rho - rho0) everywhere);
   // 0 clamps them, the usual free-surface treatment (Becker & Teschner 2007, sec. 3): the
   // density deficiency of surface particles is a kernel-truncation artefact, not tension.
+  // PBF scales its negative constraints C < 0 by it (1: Macklin & Müller 2013's equality).
   double negative_pressure_scale = 0.0;
   double viscosity = 10.0;  // [Pa s] mu; damps the acoustic noise of a stiff k
   Vec3 gravity = {0.0, -9.81, 0.0};
@@ -62,6 +68,22 @@ struct Params {
   // [1/s] zeta of a linear drag applied after every step, v *= exp(-zeta dt), any solver:
   // settles a scene to rest (e.g. a tank before a hydrostatic measurement); 0 = off.
   double velocity_damping = 0.0;
+
+  // Position Based Fluids (pbf_macklin2013). One step advances time_step in pbf_substeps
+  // substeps, each a prediction, a neighbour search on the predicted positions and
+  // pbf_iterations Jacobi projections of the density constraints.
+  double pbf_iterations = 3;  // [-] constraint projections per substep (whole number)
+  double pbf_substeps = 3;    // [-] substeps per step (whole number)
+  // [-] constraint force mixing epsilon of eq. (11), in units of 1/h^2: lambda = -C /
+  // (sum_k |grad C|^2 + pbf_relaxation / h^2). An interior particle's sum is ~1.5 / h^2.
+  double pbf_relaxation = 0.1;
+  // Artificial pressure s_corr = -k h^2 (W(r)/W(dq h))^n of eq. (13); k in units of h^2
+  // because lambda carries m^2 (C is dimensionless, grad C is 1/m).
+  double pbf_scorr_k = 0.1;
+  double pbf_scorr_n = 4;      // [-] exponent n (whole number)
+  double pbf_scorr_dq = 0.2;   // [-] delta q as a fraction of h
+  double pbf_xsph = 0.01;      // [-] XSPH viscosity c of eq. (17)
+  double pbf_vorticity = 0.0;  // [m/s] vorticity confinement epsilon of eq. (16); 0 = off
 
   // c of the Tait equation (WCSPH), derived from expected_max_speed.
   double sound_speed() const { return 10.0 * expected_max_speed; }

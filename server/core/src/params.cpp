@@ -10,9 +10,9 @@ namespace sph {
 namespace {
 
 // Indexed by SolverKind: the one list of solver names.
-constexpr std::array<std::string_view, 3> kSolverChoices = {"muller2003", "wcsph_becker2007",
-                                                            "dfsph_bender2015"};
-static_assert(static_cast<size_t>(SolverKind::kDfsphBender2015) + 1 == kSolverChoices.size());
+constexpr std::array<std::string_view, 4> kSolverChoices = {"muller2003", "wcsph_becker2007",
+                                                            "dfsph_bender2015", "pbf_macklin2013"};
+static_assert(static_cast<size_t>(SolverKind::kPbfMacklin2013) + 1 == kSolverChoices.size());
 
 // A declaration plus how to read and write it in Params. Setters receive validated values.
 struct ParamEntry {
@@ -29,9 +29,14 @@ template <double Params::*M>
 void set_number(Params& p, const ParamValue& v) {
   p.*M = std::get<double>(v);
 }
+// Whole-number parameters: the value rounded.
+template <double Params::*M>
+void set_whole(Params& p, const ParamValue& v) {
+  p.*M = std::round(std::get<double>(v));
+}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr size_t kParamCount = 23;
+constexpr size_t kParamCount = 31;
 
 const std::array<ParamEntry, kParamCount>& entries() {
   static const std::array<ParamEntry, kParamCount> table = {{
@@ -90,7 +95,9 @@ const std::array<ParamEntry, kParamCount>& entries() {
        set_number<&Params::stiffness>},
       {{"negative_pressure_scale",
         "",
-        "Factor on negative pressures: 1 = Mueller 2003 exactly, 0 = clamped (free surface)",
+        "Factor on negative pressures (PBF: on C < 0): 1 = Mueller 2003 / Macklin 2013 exactly, 0 "
+        "= "
+        "clamped (free surface)",
         ParamType::kNumber,
         0.0,
         1.0,
@@ -256,6 +263,95 @@ const std::array<ParamEntry, kParamCount>& entries() {
         {}},
        get_number<&Params::velocity_damping>,
        set_number<&Params::velocity_damping>},
+      {{"pbf_iterations",
+        "",
+        "PBF: Jacobi projections of the density constraints per substep (whole number)",
+        ParamType::kNumber,
+        1.0,
+        100.0,
+        3.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_iterations>,
+       set_whole<&Params::pbf_iterations>},
+      {{"pbf_substeps",
+        "",
+        "PBF: substeps per time_step, each with its own neighbour search (whole number)",
+        ParamType::kNumber,
+        1.0,
+        16.0,
+        3.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_substeps>,
+       set_whole<&Params::pbf_substeps>},
+      {{"pbf_relaxation",
+        "1/h^2",
+        "PBF: constraint force mixing epsilon in lambda = -C / (sum_k grad_k C . grad_k C + "
+        "epsilon)",
+        ParamType::kNumber,
+        1e-4,
+        100.0,
+        0.1,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_relaxation>,
+       set_number<&Params::pbf_relaxation>},
+      {{"pbf_scorr_k",
+        "h^2",
+        "PBF: artificial pressure s_corr = -k (W(r)/W(dq h))^n against clumping; 0 = off",
+        ParamType::kNumber,
+        0.0,
+        1.0,
+        0.1,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_scorr_k>,
+       set_number<&Params::pbf_scorr_k>},
+      {{"pbf_scorr_n",
+        "",
+        "PBF: exponent n of the artificial pressure (whole number)",
+        ParamType::kNumber,
+        1.0,
+        8.0,
+        4.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_scorr_n>,
+       set_whole<&Params::pbf_scorr_n>},
+      {{"pbf_scorr_dq",
+        "h",
+        "PBF: distance dq of the artificial pressure's reference W(dq h), as a fraction of h",
+        ParamType::kNumber,
+        0.05,
+        0.5,
+        0.2,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_scorr_dq>,
+       set_number<&Params::pbf_scorr_dq>},
+      {{"pbf_xsph",
+        "",
+        "PBF: XSPH viscosity c, v_i += c sum_j (m/rho0) (v_j - v_i) W_ij; 0 = off",
+        ParamType::kNumber,
+        0.0,
+        1.0,
+        0.01,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_xsph>,
+       set_number<&Params::pbf_xsph>},
+      {{"pbf_vorticity",
+        "m/s",
+        "PBF: vorticity confinement epsilon, a_i = epsilon (N x omega_i); 0 = off",
+        ParamType::kNumber,
+        0.0,
+        10.0,
+        0.0,
+        ParamMutability::kLive,
+        {}},
+       get_number<&Params::pbf_vorticity>,
+       set_number<&Params::pbf_vorticity>},
       {{"particle_mass",
         "kg",
         "Mass of one particle, rho0 * spacing^3 (derived)",
