@@ -95,8 +95,8 @@ RunStats run(sph::Simulation& sim, double until, bool brute = false) {
 }
 
 // Mean compression after the iterations below 1% through 5 s of the small dam break
-// (measured: see the printed line; 0.2% for the small, 0.5% for the deep one, at the defaults of
-// 3 substeps and 3 iterations a 1/60 s step), and the solver's figure equal to a brute-force
+// (measured: 0.20% for the small, 0.61% for the deep one, at the defaults of 3 substeps and 3
+// iterations a 1/60 s step), and the solver's figure equal to a brute-force
 // density of the same positions.
 TEST(Pbf, DamBreakDensityErrorBelowOnePercent) {
   for (const bool deep : {false, true}) {
@@ -240,7 +240,8 @@ Flow flow(const std::string& extra) {
 }
 
 // Vorticity confinement puts back rotation that the solver damps: mean |omega| with
-// epsilon = 0.5 m/s at least 8% above that with it off (measured: see the printed line).
+// epsilon = 0.5 m/s at least 20% above that with it off (measured: +39%, the kinetic energy
+// +11%).
 TEST(Pbf, VorticityConfinementRaisesTheVorticity) {
   const Flow off = flow("");
   const Flow on = flow(R"(, "pbf_vorticity": 0.5)");
@@ -249,7 +250,7 @@ TEST(Pbf, VorticityConfinementRaisesTheVorticity) {
       "energy %.4f and %.4f J (%+.1f%%)\n",
       off.vorticity, on.vorticity, 100 * (on.vorticity / off.vorticity - 1), off.kinetic,
       on.kinetic, 100 * (on.kinetic / off.kinetic - 1));
-  EXPECT_GT(on.vorticity, 1.08 * off.vorticity);
+  EXPECT_GT(on.vorticity, 1.2 * off.vorticity);
 }
 
 }  // namespace

@@ -78,8 +78,10 @@ struct Params {
   // (sum_k |grad C|^2 + pbf_relaxation / h^2). An interior particle's sum is ~1.5 / h^2.
   double pbf_relaxation = 0.1;
   // Artificial pressure s_corr = -k h^2 (W(r)/W(dq h))^n of eq. (13); k in units of h^2
-  // because lambda carries m^2 (C is dimensionless, grad C is 1/m).
-  double pbf_scorr_k = 0.1;
+  // because lambda carries m^2 (C is dimensionless, grad C is 1/m). 0.01: 0.1 (the paper's
+  // number, in its units) inflated the dam break of tools/dam_break by 6% and held its column
+  // up; 0.01 still stops the surface particles pairing up (tests/physics).
+  double pbf_scorr_k = 0.01;
   double pbf_scorr_n = 4;      // [-] exponent n (whole number)
   double pbf_scorr_dq = 0.2;   // [-] delta q as a fraction of h
   double pbf_xsph = 0.01;      // [-] XSPH viscosity c of eq. (17)

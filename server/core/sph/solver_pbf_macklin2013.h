@@ -17,11 +17,11 @@
 // negative_pressure_scale, 0 by default: the constraint is one-sided, C_i = max(rho_i/rho0 - 1,
 // 0), as in SPlisHSPlasH and PositionBasedDynamics. The paper's equality (scale 1) pulls the
 // seeded block's surface in, where the truncated kernel sees up to half the density: in the
-// 1000-particle dam break of tests/physics the kinetic energy over 0.5..2.5 s was 28 J
-// against 0.83 J one-sided. One-sided, nothing keeps two surface particles apart until their
-// density exceeds rho0, and s_corr's short-range repulsion is what stops them pairing up (the
-// clumping test: 4.8% of the particles with a neighbour closer than half a spacing without it,
-// none with it).
+// 1000-particle dam break of tests/physics the mean kinetic energy over 0.5..2.5 s was 2.5 J
+// against 0.97 J one-sided, the mean |curl v| 18 against 4.8 1/s, and 10% of the particles had
+// a neighbour closer than half a spacing despite s_corr. One-sided, nothing keeps two surface
+// particles apart until their density exceeds rho0, and s_corr's short-range repulsion is what
+// stops them pairing up (the clumping test: 4.8% of the particles without it, none with it).
 //
 // Boundaries: Akinci et al. 2012 boundary particles (sph/boundary_akinci2012.h) add
 // rho0 sum_b V_b W_ib to rho_i and V_b grad W_ib to grad_i C_i. They carry no constraint of

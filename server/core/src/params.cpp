@@ -303,7 +303,7 @@ const std::array<ParamEntry, kParamCount>& entries() {
         ParamType::kNumber,
         0.0,
         1.0,
-        0.1,
+        0.01,
         ParamMutability::kLive,
         {}},
        get_number<&Params::pbf_scorr_k>,
