@@ -2,11 +2,13 @@
 // tank, in a thin 3D slab (4 spacings deep, walls on both slab faces). Prints one `T Z H` row
 // per output time in the usual dimensionless form (Martin & Moyce 1952; Koshizuka & Oka 1996):
 //   T = t sqrt(2g/a),  Z = x_front / a,  H = h_column / (2a).
-// The solvers come from sph_core (muller2003, wcsph_becker2007, dfsph_bender2015).
+// The solvers come from sph_core (muller2003, wcsph_becker2007, dfsph_bender2015,
+// pbf_macklin2013).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -29,8 +31,12 @@ struct Options {
   int threads = 0;
   double t_max = 3.5;
   double out_dt = 0.1;
-  int layers = 4;       // depth of the slab in spacings
-  double alpha = 0.05;  // artificial-viscosity coefficient behind the default viscosity
+  int layers = 4;                // depth of the slab in spacings
+  double alpha = 0.05;           // artificial-viscosity coefficient behind the default viscosity
+  double time_step = 0;          // [s] 0: 0.4 h / c (DFSPH's cap 10x that, PBF 1/60 s)
+  int pbf_substeps = 0;          // 0: the registry's default
+  int pbf_iterations = 0;        // 0: the registry's default
+  std::vector<std::string> set;  // name=value overrides of numeric parameters
 };
 
 // Parameters chosen from the column: v_max = sqrt(2 g 2a) (free fall from the top of the
@@ -61,16 +67,31 @@ std::string vec(double x, double y, double z) {
 
 std::string scene_json(const Options& o, const Derived& d) {
   const double depth = o.layers * d.spacing;
-  char params[512];
+  // DFSPH has no sound speed: cap its step at 0.4 h / v_max (twice the CFL step at v_max,
+  // which the adaptive CFL takes over once the front moves). PBF takes the step it is made
+  // for, 1/60 s, in pbf_substeps substeps.
+  const double time_step = o.time_step > 0                  ? o.time_step
+                           : o.solver == "dfsph_bender2015" ? 10.0 * d.dt
+                           : o.solver == "pbf_macklin2013"  ? 1.0 / 60.0
+                                                            : d.dt;
+  // PBF's substeps: enough that one moves a particle at v_max by at most 0.4 h (the CFL step
+  // of DFSPH's cap above), at most the registry's 16; at resolution 32, 14 for 1/60 s (the
+  // registry's default 3 move the front by 5 spacings a substep, and the column explodes).
+  const int substeps =
+      o.pbf_substeps > 0
+          ? o.pbf_substeps
+          : std::clamp(static_cast<int>(std::ceil(time_step * d.v_max / (0.4 * d.h))), 1, 16);
+  std::string pbf;
+  if (o.solver == "pbf_macklin2013") pbf += ", \"pbf_substeps\": " + std::to_string(substeps);
+  if (o.pbf_iterations > 0) pbf += ", \"pbf_iterations\": " + std::to_string(o.pbf_iterations);
+  char params[768];
   std::snprintf(params, sizeof params,
                 R"({"solver": "%s", "particle_spacing": %.9g, "smoothing_ratio": 2.0,
                    "rest_density": 1000, "stiffness": %.9g, "viscosity": %.9g,
                    "time_step": %.9g, "expected_max_speed": %.9g, "cfl_number": 0.4,
-                   "gravity": [0, %.9g, 0]})",
-                o.solver.c_str(), d.spacing, d.stiffness, d.viscosity,
-                // DFSPH has no sound speed: cap its step at 0.4 h / v_max (twice the CFL step
-                // at v_max, which the adaptive CFL takes over once the front moves).
-                o.solver == "dfsph_bender2015" ? 10.0 * d.dt : d.dt, d.v_max, -kGravity);
+                   "gravity": [0, %.9g, 0]%s})",
+                o.solver.c_str(), d.spacing, d.stiffness, d.viscosity, time_step, d.v_max,
+                -kGravity, pbf.c_str());
   return R"({"name": "dam_break_validation", "domain": {"min": [0, 0, 0], "max": )" +
          vec(kTankLength * o.a, kTankHeight * o.a, depth) +
          R"(}, "blocks": [{"min": [0, 0, 0], "max": )" + vec(o.a, 2.0 * o.a, depth) +
@@ -111,12 +132,37 @@ int main(int argc, char** argv) {
   app.add_option("--layers", o.layers, "Slab depth in spacings")->check(CLI::Range(1, 64));
   app.add_option("--alpha", o.alpha, "Artificial-viscosity alpha behind mu = rho0 alpha h c / 10")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--time-step", o.time_step,
+                 "time_step [s]; 0: 0.4 h / c (DFSPH's cap 10x that, PBF 1/60 s)")
+      ->check(CLI::Range(0.0, 0.05));
+  app.add_option("--pbf-substeps", o.pbf_substeps, "PBF substeps (0: time_step v_max / 0.4 h)")
+      ->check(CLI::Range(0, 16));
+  app.add_option("--pbf-iterations", o.pbf_iterations, "PBF iterations (0: the default)")
+      ->check(CLI::Range(0, 100));
+  app.add_option("--set", o.set, "Override a numeric parameter: name=value (repeatable)");
   CLI11_PARSE(app, argc, argv);
 
   const Derived d = derive(o);
   auto scene = sph::parse_scene(scene_json(o, d), "dam_break_validation");
   if (!scene) {
     std::fprintf(stderr, "scene: %s\n", scene.error().message.c_str());
+    return 1;
+  }
+  std::vector<sph::ParamUpdate> updates;
+  for (const std::string& kv : o.set) {
+    const size_t eq = kv.find('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0') {
+      std::fprintf(stderr, "--set %s: expected name=number\n", kv.c_str());
+      return 1;
+    }
+    updates.push_back({kv.substr(0, eq), v});
+  }
+  if (auto p = sph::apply_param_updates(scene.value().params, updates); p) {
+    scene.value().params = p.value();
+  } else {
+    std::fprintf(stderr, "--set: %s\n", p.error().message.c_str());
     return 1;
   }
   auto created = sph::Simulation::create(scene.value(), o.threads);
@@ -144,6 +190,12 @@ int main(int argc, char** argv) {
   else if (o.solver == "dfsph_bender2015")
     std::printf("# dfsph_bender2015: cfl_number %.3g, time_step cap %.6g s, density target %.3g\n",
                 prm.cfl_number, prm.time_step, prm.density_error_target);
+  else if (o.solver == "pbf_macklin2013")
+    std::printf(
+        "# pbf_macklin2013: time_step %.6g s in %g substeps of %g iterations, relaxation %g / "
+        "h^2, s_corr k %g h^2 n %g dq %g h, xsph %g, vorticity %g m/s\n",
+        prm.time_step, prm.pbf_substeps, prm.pbf_iterations, prm.pbf_relaxation, prm.pbf_scorr_k,
+        prm.pbf_scorr_n, prm.pbf_scorr_dq, prm.pbf_xsph, prm.pbf_vorticity);
   else
     std::printf(
         "# %s: expected_max_speed %.6g m/s (c = %.6g m/s), cfl_number %.3g, "
@@ -160,7 +212,7 @@ int main(int argc, char** argv) {
   const double t_out = o.out_dt / t_scale;
   double next_out = 0;
   uint64_t steps = 0;
-  double err_sum = 0;
+  double err_sum = 0, comp_sum = 0;
   for (;;) {
     // a row at the first step on or after each output time (T printed as reached)
     if (sim.time() >= next_out - 1e-12) {
@@ -173,6 +225,7 @@ int main(int argc, char** argv) {
     const sph::StepStats& st = sim.step();
     ++steps;
     err_sum += st.avg_density_error;
+    comp_sum += sim.last_solver_info().avg_compression;
     if (st.blew_up()) {
       std::fprintf(stderr, "blew up at t = %.6g s: %u non-finite, %u outside the domain\n",
                    sim.time(), st.nonfinite_count, st.outside_count);
@@ -181,8 +234,10 @@ int main(int argc, char** argv) {
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("# steps %llu, avg dt %.4g s, avg density error %.4g, wall %.1f s\n",
-              static_cast<unsigned long long>(steps), steps ? sim.time() / steps : 0.0,
-              steps ? err_sum / steps : 0.0, wall);
+  // compression: the mean of max(rho/rho0 - 1, 0) the adaptive solvers and PBF report
+  std::printf(
+      "# steps %llu, avg dt %.4g s, avg density error %.4g, avg compression %.4g, wall %.1f s\n",
+      static_cast<unsigned long long>(steps), steps ? sim.time() / steps : 0.0,
+      steps ? err_sum / steps : 0.0, steps ? comp_sum / steps : 0.0, wall);
   return 0;
 }
