@@ -2,7 +2,8 @@
 // spacing (about 100k particles, gravity on). items_per_second is particle-steps
 // per second; counters give the mean time step, simulated seconds per wall-clock second, the
 // mean density error and the neighbours per particle (and, for DFSPH, the pressure-solve
-// iterations per step). Threads follow OMP_NUM_THREADS.
+// iterations per step; for PBF the constraint iterations of all substeps). Threads follow
+// OMP_NUM_THREADS.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -21,19 +22,23 @@ namespace {
 // > 10 v_max (v_max ~ sqrt(2 g 0.8) = 4 m/s) and dt = 1.6e-4 s <= 0.4 h / c = 1.7e-4 s.
 // WCSPH: c = 10 * expected_max_speed = 40 m/s, the step is adaptive (CFL 0.4) and time_step
 // only caps it. DFSPH: adaptive as well, capped at 5 ms (the viscosity limit
-// 0.125 h_M^2 / nu = 2.2 ms decides first).
-sph::Scene dam_break_100k(const std::string& solver, double warm_start, double relaxation) {
+// 0.125 h_M^2 / nu = 2.2 ms decides first). PBF: 1/60 s, the step it is made for, in
+// pbf_substeps substeps (from `extra`).
+sph::Scene dam_break_100k(const std::string& solver, double warm_start, double relaxation,
+                          const std::vector<sph::ParamUpdate>& extra) {
   auto loaded = sph::load_scene("dam_break");
   if (!loaded) throw std::runtime_error(loaded.error().message);
   sph::Scene scene = loaded.value();
   const double time_step = solver == "muller2003"         ? 1.6e-4
                            : solver == "dfsph_bender2015" ? 5e-3
+                           : solver == "pbf_macklin2013"  ? 1.0 / 60.0
                                                           : 1e-3;
-  const std::vector<sph::ParamUpdate> updates = {
+  std::vector<sph::ParamUpdate> updates = {
       {"solver", solver},         {"particle_spacing", 0.0108},        {"viscosity", 6.75},
       {"time_step", time_step},   {"expected_max_speed", 4.0},         {"cfl_number", 0.4},
       {"warm_start", warm_start}, {"pressure_relaxation", relaxation},
   };
+  updates.insert(updates.end(), extra.begin(), extra.end());
   auto params = sph::apply_param_updates(scene.params, updates);
   if (!params) throw std::runtime_error(params.error().message);
   scene.params = params.value();
@@ -41,8 +46,8 @@ sph::Scene dam_break_100k(const std::string& solver, double warm_start, double r
 }
 
 void BM_SolverStep(benchmark::State& state, const std::string& solver, double warm_start = 0.0,
-                   double relaxation = 1.0) {
-  auto sim = sph::Simulation::create(dam_break_100k(solver, warm_start, relaxation), 0);
+                   double relaxation = 1.0, const std::vector<sph::ParamUpdate>& extra = {}) {
+  auto sim = sph::Simulation::create(dam_break_100k(solver, warm_start, relaxation, extra), 0);
   if (!sim) {
     state.SkipWithError(sim.error().message.c_str());
     return;
@@ -91,6 +96,16 @@ BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_warm_start, std::string("dfsph
 // pressure_relaxation 0.5, as the settled tank of tests/physics needs to come to rest.
 BENCHMARK_CAPTURE(BM_SolverStep, dfsph_bender2015_relaxed, std::string("dfsph_bender2015"), 0.0,
                   0.5)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// PBF at 1/60 s: the registry's defaults (3 substeps of 3 iterations), and 8 substeps of 2,
+// which keep a substep's motion at v_max = 4 m/s below 0.4 h (h = 0.0216 m), the rule of the
+// dam-break tool. iterations counts those of all substeps.
+BENCHMARK_CAPTURE(BM_SolverStep, pbf_macklin2013, std::string("pbf_macklin2013"))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_SolverStep, pbf_macklin2013_8x2, std::string("pbf_macklin2013"), 0.0, 1.0,
+                  std::vector<sph::ParamUpdate>{{"pbf_substeps", 8.0}, {"pbf_iterations", 2.0}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -73,7 +73,7 @@ class SolverPbfMacklin2013 final : public Solver {
   std::span<std::vector<float>* const> sorted_arrays() override { return sorted_; }
 
  private:
-  // 4 bytes each per particle; 17 arrays, 68 bytes per particle.
+  // 4 bytes each per particle; 16 arrays, 64 bytes per particle.
   std::vector<float> x0_, y0_, z0_;     // positions at the start of the substep (sorted)
   std::vector<float> lambda_;           // lambda_i of eq. (11)
   std::vector<float> gbx_, gby_, gbz_;  // sum_b V_b grad W_ib at the iteration's positions
