@@ -119,6 +119,29 @@ TEST(Pbf, DamBreakDensityErrorBelowOnePercent) {
   }
 }
 
+// The substep hook: a lone particle (no neighbours, so no correction, no XSPH) falls as
+// symplectic Euler with the substep dt = time_step / pbf_substeps: after n substeps
+// v = n g dt and y = y0 + g dt^2 n (n + 1) / 2, positions predicted and velocities recovered
+// as (x* - x) / dt.
+TEST(Pbf, LoneParticleFallsAsSymplecticEulerInSubsteps) {
+  auto sim = sph::test::simulation(
+      sph::test::box_scene("0, 0, 0", "0.4, 2, 0.4", "0.18, 1.88, 0.18", "0.2, 1.9, 0.2", kPbf), 1);
+  ASSERT_EQ(sim->particles().size(), 1u);
+  const double y0 = sim->particles().y[0], g = -9.81;
+  const int substeps = static_cast<int>(sim->params().pbf_substeps), steps = 30;
+  const double dt = sim->params().time_step / substeps;
+  for (int i = 0; i < steps; ++i) sim->step();
+  const int n = steps * substeps;
+  const double y = y0 + g * dt * dt * n * (n + 1) / 2.0;
+  // (x* - x) / dt in float: ~2e-7 m of rounding over dt = 5.6 ms is 3e-5 m/s a substep
+  // (measured: off by 2.2e-4 m/s after 90).
+  EXPECT_NEAR(sim->particles().vy[0], g * dt * n, 1e-3);
+  EXPECT_NEAR(sim->particles().y[0], y, 1e-4 * std::abs(y - y0));
+  EXPECT_NEAR(sim->time(), steps * sim->params().time_step, 1e-12);
+  EXPECT_EQ(sim->last_solver_info().density_iterations,
+            substeps * static_cast<int>(sim->params().pbf_iterations));
+}
+
 // No particle outside the walls or non-finite at the end of any step over 10 s (the small dam
 // break sloshes for ~3 s and then settles), nor in the final state.
 TEST(Pbf, NoParticleLeavesInTenSeconds) {
