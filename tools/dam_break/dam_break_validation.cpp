@@ -76,7 +76,8 @@ std::string scene_json(const Options& o, const Derived& d) {
                                                             : d.dt;
   // PBF's substeps: enough that one moves a particle at v_max by at most 0.4 h (the CFL step
   // of DFSPH's cap above), at most the registry's 16; at resolution 32, 14 for 1/60 s (the
-  // registry's default 3 move the front by 5 spacings a substep, and the column explodes).
+  // registry's default 3 move a particle at v_max by 3.5 spacings a substep, and the column
+  // explodes).
   const int substeps =
       o.pbf_substeps > 0
           ? o.pbf_substeps
