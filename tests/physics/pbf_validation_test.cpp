@@ -142,6 +142,25 @@ TEST(Pbf, LoneParticleFallsAsSymplecticEulerInSubsteps) {
             substeps * static_cast<int>(sim->params().pbf_iterations));
 }
 
+// Switching solvers live keeps the particles (the PBF arrays are sized on the switch and
+// travel through the sort): WCSPH, then PBF at 1/60 s, then WCSPH again, without a blow-up.
+TEST(Pbf, SwitchingToPbfAndBackKeepsRunning) {
+  auto sim = small_dam_break(R"(, "viscosity": 1, "expected_max_speed": 2.5)");
+  const auto to = [&](const std::string& solver, double time_step) {
+    const std::vector<sph::ParamUpdate> u = {{"solver", solver}, {"time_step", time_step}};
+    ASSERT_TRUE(sim->set_params(u).ok());
+  };
+  const size_t n = sim->particles().size();
+  to("wcsph_becker2007", 1e-3);
+  for (int i = 0; i < 50; ++i) ASSERT_FALSE(sim->step().blew_up());
+  to("pbf_macklin2013", 1.0 / 60.0);
+  for (int i = 0; i < 20; ++i) ASSERT_FALSE(sim->step().blew_up());
+  EXPECT_NEAR(sim->last_solver_info().dt, 1.0 / 60.0, 1e-12);
+  to("wcsph_becker2007", 1e-3);
+  for (int i = 0; i < 50; ++i) ASSERT_FALSE(sim->step().blew_up());
+  EXPECT_EQ(sim->particles().size(), n);
+}
+
 // No particle outside the walls or non-finite at the end of any step over 10 s (the small dam
 // break sloshes for ~3 s and then settles), nor in the final state.
 TEST(Pbf, NoParticleLeavesInTenSeconds) {
