@@ -3,10 +3,19 @@
 # sph-server with sph-viewer attached. Without a display it runs the server headless and
 # prints one status line a second (sphctl watch) instead.
 # Usage: scripts/demo.sh [SCENE]     (SPH_DEMO_SECONDS=N stops after N seconds)
+#
+# The demo runs in real time: Position Based Fluids (pbf_macklin2013) at 1/60 s a step, the
+# solver made for interactive fluids, on the scene's own particles headless (dam_break: 31k)
+# and at a coarser spacing when the viewer shares the machine (Mesa's llvmpipe renders on the
+# same cores). SPH_DEMO_SOLVER and SPH_DEMO_SPACING override the choice; the server's status
+# line shows the x-realtime figure, and it says so if it cannot keep up.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scene=${1:-dam_break}
 seconds=${SPH_DEMO_SECONDS:-0}
+solver=${SPH_DEMO_SOLVER:-pbf_macklin2013}
+physics=(--set "solver=$solver")
+[ "$solver" = pbf_macklin2013 ] && physics+=(--set time_step=0.0166667)
 
 scripts/install-deps.sh
 cmake --preset release >/dev/null
@@ -21,12 +30,13 @@ print(" ".join(str(x.getsockname()[1]) for x in s))')
 read -r pf pe pc <<<"$ports"
 frames=tcp://127.0.0.1:$pf events=tcp://127.0.0.1:$pe control=tcp://127.0.0.1:$pc
 
-server_args=(--scene "$scene" --frames "$frames" --events "$events" --control "$control")
+server_args=(--scene "$scene" "${physics[@]}" --frames "$frames" --events "$events" --control "$control")
 limit=()
 [ "$seconds" != 0 ] && limit=(timeout --foreground -s INT "$seconds")
 
 if [ -z "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
   # No display: the server alone, with its status line once a second (Ctrl-C stops it).
+  [ -n "${SPH_DEMO_SPACING:-}" ] && server_args+=(--set "particle_spacing=$SPH_DEMO_SPACING")
   echo "no display: running sph-server headless (Ctrl-C to stop)"
   if [ -t 2 ]; then
     "${limit[@]}" "$bin/server/app/sph-server" "${server_args[@]}" || true
@@ -41,6 +51,8 @@ if [ -z "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
   exit 0
 fi
 
+# With the viewer on the same cores: the coarser spacing measured to keep 1x (README).
+server_args+=(--set "particle_spacing=${SPH_DEMO_SPACING:-0.02}")
 "$bin/server/app/sph-server" "${server_args[@]}" --log-level warn &
 server=$!
 trap 'kill $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT

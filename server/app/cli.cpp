@@ -73,6 +73,8 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
                               "realtime: simulated time follows the wall clock; max: flat out")
                    ->check(CLI::IsMember({"realtime", "max"}, CLI::ignore_case))
                    ->capture_default_str();
+  app.add_option("--set", o.param_overrides,
+                 "NAME=VALUE over the scene's parameters (repeatable; see sphctl params)");
   app.add_flag("--quantize", o.quantize,
                "Send positions and colours as 16-bit integers (half the frame size)");
   const std::map<std::string, LogLevel> levels{{"error", LogLevel::kError},

@@ -128,4 +128,29 @@ TEST(Params, EveryErrorIsTypedNamesTheParameterAndChangesNothing) {
   EXPECT_NE(twice.error().message.find("twice"), std::string::npos) << twice.error().message;
 }
 
+TEST(Params, AssignmentsReadByTheDeclaredType) {
+  auto n = sph::parse_param_assignment("viscosity=1.5e1");
+  ASSERT_TRUE(n.ok()) << n.error().message;
+  EXPECT_EQ(std::get<double>(n.value().value), 15.0);
+  auto v = sph::parse_param_assignment("gravity=0,-9.81,+1");
+  ASSERT_TRUE(v.ok()) << v.error().message;
+  EXPECT_EQ(std::get<Vec3>(v.value().value).y, -9.81);
+  EXPECT_EQ(std::get<Vec3>(v.value().value).z, 1.0);
+  auto c = sph::parse_param_assignment("solver=pbf_macklin2013");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(std::get<std::string>(c.value().value), "pbf_macklin2013");
+  const std::vector<std::pair<const char*, ErrorCode>> bad = {
+      {"viscosity", ErrorCode::kInvalidValue},    {"=1", ErrorCode::kInvalidValue},
+      {"viscosity=0x10", ErrorCode::kWrongType},  {"viscosity=1.5x", ErrorCode::kWrongType},
+      {"viscosity=", ErrorCode::kWrongType},      {"gravity=0,1", ErrorCode::kWrongType},
+      {"gravity=0,1,2,3", ErrorCode::kWrongType}, {"gravity=a,b,c", ErrorCode::kWrongType},
+  };
+  for (const auto& [text, code] : bad) {
+    auto r = sph::parse_param_assignment(text);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_EQ(r.error().code, code) << text << ": " << r.error().message;
+  }
+  EXPECT_EQ(sph::parse_param_assignment("nope=1").error().code, ErrorCode::kUnknownParam);
+}
+
 }  // namespace

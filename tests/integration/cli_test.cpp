@@ -22,6 +22,10 @@ TEST(ServerCli, UsageErrorsAreOneLineAndExitTwo) {
       {{"--pace", "slow"}, "slow not in {realtime,max}"},
       {{"--log-level", "loud"}, "loud not in {error,warn,info,debug}"},
       {{"--no-such-flag"}, "--no-such-flag"},
+      {{"--set", "viscosity=0x10"}, "'0x10' is not a decimal number"},
+      {{"--set", "no_such=1"}, "unknown parameter 'no_such'"},
+      {{"--set", "viscosity=-1"}, "outside [0, 10000]"},
+      {{"--set", "gravity=0,1"}, "is not x,y,z"},
   };
   for (const UsageCase& c : cases) {
     std::vector<std::string> argv{SPH_SERVER_EXE, "--scene", "tiny"};
@@ -42,6 +46,14 @@ TEST(ServerCli, UsageErrorsAreOneLineAndExitTwo) {
   EXPECT_EQ(run_program({SPH_CTL_EXE, "--timeout", "many", "status"}, 10000ms, &out), 2) << out;
   EXPECT_EQ(out.rfind("sphctl: error: --timeout", 0), 0u) << out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  // --set applies over the scene's parameters: a tiny PBF run at 1/60 s.
+  EXPECT_EQ(run_program({SPH_SERVER_EXE, "--scene", "tiny", "--steps", "5", "--threads", "1",
+                         "--set", "solver=pbf_macklin2013", "--set", "time_step=0.0166667",
+                         "--frames", "tcp://127.0.0.1:*", "--events", "tcp://127.0.0.1:*",
+                         "--control", "tcp://127.0.0.1:*", "--log-level", "warn"},
+                        30000ms, &out),
+            0)
+      << out;
   std::string help;
   EXPECT_EQ(run_program({SPH_SERVER_EXE, "--help"}, 10000ms, &help), 0);
   EXPECT_NE(help.find("Exit codes"), std::string::npos) << help;

@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 16));
   app.add_option("--pbf-iterations", o.pbf_iterations, "PBF iterations (0: the default)")
       ->check(CLI::Range(0, 100));
-  app.add_option("--set", o.set, "Override a numeric parameter: name=value (repeatable)");
+  app.add_option("--set", o.set, "Override a parameter: name=value (repeatable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -158,20 +158,18 @@ int main(int argc, char** argv) {
   }
   std::vector<sph::ParamUpdate> updates;
   for (const std::string& kv : o.set) {
-    const size_t eq = kv.find('=');
-    char* end = nullptr;
-    const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0') {
-      std::fprintf(stderr, "--set %s: expected name=number\n", kv.c_str());
-      return 1;
+    auto u = sph::parse_param_assignment(kv);
+    if (!u) {
+      std::fprintf(stderr, "sph-dam-break: error: --set: %s\n", u.error().message.c_str());
+      return sph::runtime::kExitUsage;
     }
-    updates.push_back({kv.substr(0, eq), v});
+    updates.push_back(u.value());
   }
   if (auto p = sph::apply_param_updates(scene.value().params, updates); p) {
     scene.value().params = p.value();
   } else {
-    std::fprintf(stderr, "--set: %s\n", p.error().message.c_str());
-    return 1;
+    std::fprintf(stderr, "sph-dam-break: error: --set: %s\n", p.error().message.c_str());
+    return sph::runtime::kExitUsage;
   }
   auto created = sph::Simulation::create(scene.value(), o.threads);
   if (!created) {

@@ -14,6 +14,17 @@ Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logge
   std::unique_ptr<Server> server(new Server(options, log));
   auto scene = load_scene(options.scene);
   if (!scene) return scene.error();
+  std::vector<ParamUpdate> overrides;
+  for (const std::string& text : options.param_overrides) {
+    auto update = parse_param_assignment(text);
+    if (!update) return Error{update.error().code, "--set: " + update.error().message, "set"};
+    overrides.push_back(update.value());
+  }
+  if (auto p = apply_param_updates(scene.value().params, overrides); p) {
+    scene.value().params = p.value();
+  } else {
+    return Error{p.error().code, "--set: " + p.error().message, "set"};
+  }
   auto sim = Simulation::create(scene.value(), options.threads);
   if (!sim) return sim.error();
 

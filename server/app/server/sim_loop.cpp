@@ -192,15 +192,18 @@ void SimLoop::check_keeping_up() {
   if (ratio >= kSlowRatio || ++slow_seconds_ < kSlowSeconds || slow_reported_) return;
   slow_reported_ = true;
   const Simulation& sim = *state_.sim;
+  // What to change: the real-time solver is suggested only to a run that is not using it.
+  const std::string_view solver = solver_name(sim.params().solver);
+  const bool realtime_solver = sim.params().solver == SolverKind::kPbfMacklin2013;
   char msg[512];
   std::snprintf(msg, sizeof msg,
                 "cannot keep up with --pace realtime: %.2fx realtime (%.0f steps/s of %.3g ms, "
                 "%zu particles, solver %.*s); for 1x use fewer particles (a larger "
-                "particle_spacing), a larger time_step, solver pbf_macklin2013, more --threads, "
-                "or --pace max to run flat out",
+                "particle_spacing), a larger time_step,%s more --threads, or --pace max to run "
+                "flat out",
                 ratio, state_.stats.steps_per_second, 1e3 * state_.stats.step.dt,
-                sim.particles().size(), static_cast<int>(solver_name(sim.params().solver).size()),
-                solver_name(sim.params().solver).data());
+                sim.particles().size(), static_cast<int>(solver.size()), solver.data(),
+                realtime_solver ? "" : " solver pbf_macklin2013,");
   log_.warn(msg);
   handler_.emit_event(events_.warning(wire::WarningCode_CannotKeepUp, msg, sim.step_count()));
 }

@@ -143,6 +143,12 @@ struct ParamUpdate {
 // for a whole-number parameter and a name given twice in one batch with kInvalidValue.
 Result<Params> apply_param_updates(const Params& base, std::span<const ParamUpdate> updates);
 
+// Reads "name=value" as a command line gives it (sph-server --set, sph-dam-break --set): the
+// value by the declared type, a decimal number, "x,y,z" or a choice's text. A missing '=', an
+// unknown name or a value that does not read as its type is an error naming the parameter;
+// ranges are apply_param_updates' to check.
+Result<ParamUpdate> parse_param_assignment(std::string_view text);
+
 // True when going from a to b changes a parameter declared kNeedsReset.
 bool needs_reset(const Params& a, const Params& b);
 

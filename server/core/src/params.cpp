@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -560,6 +561,66 @@ Result<Params> apply_param_updates(const Params& base, std::span<const ParamUpda
     e->set(out, u.value);
   }
   return out;
+}
+
+namespace {
+
+// A decimal or exponent number, the whole text (no hex, no locale, no trailing junk).
+bool read_number(std::string_view t, double& out) {
+  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
+  return !t.empty() && ec == std::errc() && end == t.data() + t.size();
+}
+
+// 'text', built by appending ("'" + std::string(...) trips GCC 12's -Wrestrict).
+std::string quoted(std::string_view text) {
+  std::string q;
+  q.reserve(text.size() + 2);
+  q += '\'';
+  q += text;
+  q += '\'';
+  return q;
+}
+
+}  // namespace
+
+Result<ParamUpdate> parse_param_assignment(std::string_view text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    return Error{ErrorCode::kInvalidValue, quoted(text) + " is not name=value", ""};
+  }
+  const std::string name(text.substr(0, eq));
+  const std::string_view value = text.substr(eq + 1);
+  const ParamDecl* d = find_param(name);
+  if (d == nullptr) {
+    return Error{ErrorCode::kUnknownParam, "unknown parameter " + quoted(name), name};
+  }
+  switch (d->type) {
+    case ParamType::kNumber: {
+      double v = 0;
+      if (!read_number(value, v)) {
+        return param_error(ErrorCode::kWrongType, *d, quoted(value) + " is not a decimal number");
+      }
+      return ParamUpdate{name, v};
+    }
+    case ParamType::kVec3: {
+      double c[3];
+      std::string_view rest = value;
+      for (int i = 0; i < 3; ++i) {
+        const size_t comma = i < 2 ? rest.find(',') : rest.size();
+        if (comma == std::string_view::npos || !read_number(rest.substr(0, comma), c[i]) ||
+            (i == 2 && comma != rest.size())) {
+          return param_error(ErrorCode::kWrongType, *d,
+                             quoted(value) + " is not x,y,z (three decimal numbers)");
+        }
+        rest = i < 2 ? rest.substr(comma + 1) : rest;
+      }
+      return ParamUpdate{name, Vec3{c[0], c[1], c[2]}};
+    }
+    case ParamType::kChoice:
+      return ParamUpdate{name, std::string(value)};
+  }
+  return param_error(ErrorCode::kInvalidValue, *d, "unsupported type");
 }
 
 bool needs_reset(const Params& a, const Params& b) {

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sph/server/logger.h"
 
@@ -27,6 +28,8 @@ struct ServerOptions {
   bool quantize = false;  // frames carry ushort positions and colours
   LogLevel log_level = LogLevel::kInfo;
   bool console = true;  // status line / progress bar when stderr is a terminal
+  // --set name=value: applied over the scene's own parameters, as one all-or-nothing batch.
+  std::vector<std::string> param_overrides;
 };
 
 }  // namespace sph::server
