@@ -101,5 +101,26 @@ TEST(Sphctl, ParamsTableIsAlignedAndSaysWhenAParameterApplies) {
   EXPECT_EQ(out.find("steps/s"), std::string::npos) << out;
 }
 
+// sphctl watch ends cleanly on SIGTERM (what `docker stop` sends to it as PID 1) and SIGINT.
+TEST(Sphctl, WatchExitsZeroOnSigtermAndSigint) {
+  ServerProcess server(tiny_args());
+  ASSERT_TRUE(server.ok()) << server.output();
+  const auto& ep = server.endpoints();
+  for (const char* sig : {"TERM", "INT"}) {
+    std::string out;
+    const auto t0 = std::chrono::steady_clock::now();
+    // timeout --preserve-status: sphctl's own exit status, 128 + signal if it was killed.
+    const auto rc = run_program(
+        {"/usr/bin/timeout", "--preserve-status", "-s", sig, "1", SPH_CTL_EXE, "--control",
+         ep.control, "--events", ep.events, "--frames", ep.frames, "watch", "--stats"},
+        10000ms, &out);
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(rc.has_value()) << sig << ": sphctl watch hung";
+    EXPECT_EQ(*rc, 0) << sig << ": " << out;
+    EXPECT_LT(elapsed, 3.0) << sig;
+  }
+}
+
 }  // namespace
 }  // namespace sph::test

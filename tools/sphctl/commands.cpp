@@ -1,8 +1,12 @@
 #include "commands.h"
 
+#include <signal.h>
+
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cinttypes>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -289,7 +293,27 @@ int cmd_color(const GlobalOptions& g, const std::string& field) {
   return kExitUsage;
 }
 
+namespace {
+
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+  stop_signal = sig;
+}
+
+// SIGTERM and SIGINT end a watch cleanly (exit 0). As PID 1 in a container a signal without
+// a handler does nothing, so `docker stop` would wait out its grace period and then kill.
+void stop_on_signals() {
+  struct sigaction sa = {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+}  // namespace
+
 int cmd_watch(const GlobalOptions& g, const WatchOptions& w) {
+  stop_on_signals();
   zmq::context_t ctx(1);
   // A small receive queue: a slow terminal shows recent frames; sequence gaps count the rest.
   zmq::socket_t frames = client::make_subscriber(ctx, g.frames, false, 4);
@@ -303,7 +327,13 @@ int cmd_watch(const GlobalOptions& g, const WatchOptions& w) {
   uint64_t dropped = 0;
   auto last_message = std::chrono::steady_clock::now();
   for (;;) {
-    zmq::poll(items, n_items, std::chrono::milliseconds(100));
+    if (stop_signal != 0) return kExitOk;
+    try {
+      zmq::poll(items, n_items, std::chrono::milliseconds(100));
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // the signal: seen at the top of the loop
+      throw;
+    }
     const auto now = std::chrono::steady_clock::now();
     zmq::message_t msg;
     if ((items[0].revents & ZMQ_POLLIN) && frames.recv(msg, zmq::recv_flags::dontwait)) {
