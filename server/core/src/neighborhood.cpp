@@ -3,7 +3,33 @@
 #include <algorithm>
 #include <cstring>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace sph {
+
+namespace {
+
+// A row is ~24 floats (3 cells of ~8). A libc memcpy call per row and field cost more than
+// the copy itself; with AVX-512 a row is one or two inline 16-float moves. The last load is
+// masked (nothing past the row is read) but its store is not (masked stores are slow on AMD):
+// it may write up to 15 floats past the row, which the next row, the padding or the slack
+// behind the last field takes.
+inline void copy_row(float* dst, const float* src, size_t n) {
+#if defined(__AVX512F__)
+  size_t o = 0;
+  for (; o + 16 <= n; o += 16) _mm512_storeu_ps(dst + o, _mm512_loadu_ps(src + o));
+  if (o < n) {
+    const auto m = static_cast<__mmask16>((1u << (n - o)) - 1u);
+    _mm512_storeu_ps(dst + o, _mm512_maskz_loadu_ps(m, src + o));
+  }
+#else
+  std::memcpy(dst, src, n * sizeof(float));
+#endif
+}
+
+}  // namespace
 
 void Neighborhood::gather(const NeighborGrid& grid, uint32_t cell,
                           std::initializer_list<const float*> fields) {
@@ -14,14 +40,15 @@ void Neighborhood::gather(const NeighborGrid& grid, uint32_t cell,
   const size_t padded = (count + kPad - 1) / kPad * kPad + (count == 0 ? kPad : 0);
   // Grows only when a neighbourhood is larger than any seen before.
   stride_ = std::max(padded, stride_);
-  if (data_.size() < fields.size() * stride_) data_.resize(fields.size() * stride_);
+  // kPad floats of slack behind the last field take copy_row's overshoot.
+  if (data_.size() < fields.size() * stride_ + kPad) data_.resize(fields.size() * stride_ + kPad);
   size_t k = 0;
   for (const float* src : fields) {
     float* dst = data_.data() + k * stride_;
     size_t at = 0;
     for (int r = 0; r < row_count; ++r) {
       const size_t len = rows[r].end - rows[r].begin;
-      std::memcpy(dst + at, src + rows[r].begin, len * sizeof(float));
+      copy_row(dst + at, src + rows[r].begin, len);
       at += len;
     }
     std::fill(dst + count, dst + padded, k < 3 ? kFar : 0.0f);
