@@ -23,11 +23,12 @@ size_t SolverMuller2003::memory_bytes() const {
 namespace {
 
 // Density (eq. 3 with the poly6 kernel, eq. 20) and pressure (eq. 12, negative values scaled
-// by negative_pressure_scale) of every slot; returns the total neighbour count (self
-// excluded). Integer sums do not depend on the thread split.
+// by negative_pressure_scale) of every slot; returns this thread's neighbour count (self
+// excluded). Called by every thread of the step's team. Integer sums do not depend on the
+// thread split.
 uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels& k,
                                   ParticleState& s, std::vector<float>& mass_over_rho,
-                                  std::vector<Neighborhood>& hoods) {
+                                  Neighborhood& nb) {
   const float mass = static_cast<float>(ctx.params.particle_mass());
   const float rho0 = static_cast<float>(ctx.params.rest_density);
   const float stiffness = static_cast<float>(ctx.params.stiffness);
@@ -35,35 +36,32 @@ uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels&
   const float h2 = k.h2;
   const long n = static_cast<long>(s.size());
   uint64_t neighbors = 0;
-#pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors)
-  {
-    Neighborhood& nb = hoods[omp_get_thread_num()];
+  nb.invalidate();
 #pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long i = 0; i < n; ++i) {
-      const uint32_t cell = ctx.grid.cell_of_slot(i);
-      if (cell != nb.cell()) nb.gather(ctx.grid, cell, {s.x.data(), s.y.data(), s.z.data()});
-      const float* x = nb.field(0);
-      const float* y = nb.field(1);
-      const float* z = nb.field(2);
-      const size_t m = nb.padded();
-      const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-      float sum = 0.0f;
-      int count = 0;
+  for (long i = 0; i < n; ++i) {
+    const uint32_t cell = ctx.grid.cell_of_slot(i);
+    if (cell != nb.cell()) nb.gather(ctx.grid, cell, {s.x.data(), s.y.data(), s.z.data()});
+    const float* x = nb.field(0);
+    const float* y = nb.field(1);
+    const float* z = nb.field(2);
+    const size_t m = nb.padded();
+    const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+    float sum = 0.0f;
+    int count = 0;
 #pragma omp simd reduction(+ : sum, count)
-      for (size_t j = 0; j < m; ++j) {
-        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        const float t = r2 < h2 ? h2 - r2 : 0.0f;
-        sum += t * t * t;
-        count += r2 < h2 ? 1 : 0;
-      }
-      const float rho = mass * k.poly6 * sum;
-      s.density[i] = rho;
-      const float p = stiffness * (rho - rho0);
-      s.pressure[i] = p < 0.0f ? negative_scale * p : p;
-      mass_over_rho[i] = mass / rho;
-      neighbors += static_cast<uint64_t>(count - 1);
+    for (size_t j = 0; j < m; ++j) {
+      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      const float t = r2 < h2 ? h2 - r2 : 0.0f;
+      sum += t * t * t;
+      count += r2 < h2 ? 1 : 0;
     }
+    const float rho = mass * k.poly6 * sum;
+    s.density[i] = rho;
+    const float p = stiffness * (rho - rho0);
+    s.pressure[i] = p < 0.0f ? negative_scale * p : p;
+    mass_over_rho[i] = mass / rho;
+    neighbors += static_cast<uint64_t>(count - 1);
   }
   return neighbors;
 }
@@ -71,8 +69,7 @@ uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels&
 // Pressure force (eq. 10, symmetrised, spiky gradient eq. 21) and viscosity force (eq. 14,
 // viscosity Laplacian eq. 22); a_i = f_i / rho_i + g (eq. 8).
 void compute_accelerations(const SolverContext& ctx, const MullerKernels& k, ParticleState& s,
-                           const std::vector<float>& mass_over_rho,
-                           std::vector<Neighborhood>& hoods) {
+                           const std::vector<float>& mass_over_rho, Neighborhood& nb) {
   const float h = k.h, h2 = k.h2;
   // -grad W_spiky = +45/(pi h^6) (h - r)^2 r_hat points from j to i: repulsive for p > 0.
   const float press_c = -k.spiky_grad;
@@ -81,60 +78,72 @@ void compute_accelerations(const SolverContext& ctx, const MullerKernels& k, Par
   const float gy = static_cast<float>(ctx.params.gravity.y);
   const float gz = static_cast<float>(ctx.params.gravity.z);
   const long n = static_cast<long>(s.size());
-#pragma omp parallel num_threads(ctx.threads)
-  {
-    Neighborhood& nb = hoods[omp_get_thread_num()];
+  // The density pass gathered other fields: start afresh.
+  nb.invalidate();
 #pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long i = 0; i < n; ++i) {
-      const uint32_t cell = ctx.grid.cell_of_slot(i);
-      if (cell != nb.cell()) {
-        nb.gather(ctx.grid, cell,
-                  {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
-                   s.pressure.data(), mass_over_rho.data()});
-      }
-      const float* x = nb.field(0);
-      const float* y = nb.field(1);
-      const float* z = nb.field(2);
-      const float* vx = nb.field(3);
-      const float* vy = nb.field(4);
-      const float* vz = nb.field(5);
-      const float* p = nb.field(6);
-      const float* mr = nb.field(7);
-      const size_t m = nb.padded();
-      const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-      const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
-      const float pi = s.pressure[i];
-      float fx = 0, fy = 0, fz = 0;
-#pragma omp simd reduction(+ : fx, fy, fz)
-      for (size_t j = 0; j < m; ++j) {
-        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        // r2 == 0 is the particle itself (or an exact duplicate): no direction, no force.
-        const bool near = r2 < h2 && r2 > 0.0f;
-        const float rr = std::sqrt(near ? r2 : h2);
-        const float t = h - rr;
-        const float press = 0.5f * (pi + p[j]) * mr[j] * press_c * t * t / rr;
-        const float visc = visc_c * mr[j] * t;
-        // Select after multiplying, so a non-finite neighbour outside h contributes 0, not NaN.
-        const float cx = press * dx + visc * (vx[j] - vxi);
-        const float cy = press * dy + visc * (vy[j] - vyi);
-        const float cz = press * dz + visc * (vz[j] - vzi);
-        fx += near ? cx : 0.0f;
-        fy += near ? cy : 0.0f;
-        fz += near ? cz : 0.0f;
-      }
-      const float inv_rho = 1.0f / s.density[i];
-      s.ax[i] = fx * inv_rho + gx;
-      s.ay[i] = fy * inv_rho + gy;
-      s.az[i] = fz * inv_rho + gz;
+  for (long i = 0; i < n; ++i) {
+    const uint32_t cell = ctx.grid.cell_of_slot(i);
+    if (cell != nb.cell()) {
+      nb.gather(ctx.grid, cell,
+                {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+                 s.pressure.data(), mass_over_rho.data()});
     }
+    const float* x = nb.field(0);
+    const float* y = nb.field(1);
+    const float* z = nb.field(2);
+    const float* vx = nb.field(3);
+    const float* vy = nb.field(4);
+    const float* vz = nb.field(5);
+    const float* p = nb.field(6);
+    const float* mr = nb.field(7);
+    const size_t m = nb.padded();
+    const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+    const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
+    const float pi = s.pressure[i];
+    float fx = 0, fy = 0, fz = 0;
+#pragma omp simd reduction(+ : fx, fy, fz)
+    for (size_t j = 0; j < m; ++j) {
+      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      // r2 == 0 is the particle itself (or an exact duplicate): no direction, no force.
+      const bool near = r2 < h2 && r2 > 0.0f;
+      const float rr = std::sqrt(near ? r2 : h2);
+      const float t = h - rr;
+      const float press = 0.5f * (pi + p[j]) * mr[j] * press_c * t * t / rr;
+      const float visc = visc_c * mr[j] * t;
+      // Select after multiplying, so a non-finite neighbour outside h contributes 0, not NaN.
+      const float cx = press * dx + visc * (vx[j] - vxi);
+      const float cy = press * dy + visc * (vy[j] - vyi);
+      const float cz = press * dz + visc * (vz[j] - vzi);
+      fx += near ? cx : 0.0f;
+      fy += near ? cy : 0.0f;
+      fz += near ? cz : 0.0f;
+    }
+    const float inv_rho = 1.0f / s.density[i];
+    s.ax[i] = fx * inv_rho + gx;
+    s.ay[i] = fy * inv_rho + gy;
+    s.az[i] = fz * inv_rho + gz;
   }
 }
 
-// Symplectic Euler: v += a dt, then x += v dt with the new velocity.
-void integrate_symplectic_euler(ParticleState& s, float dt, int threads) {
+// The box wall of one coordinate: clamp into [lo, hi] and reflect only a velocity that points
+// out of the box.
+inline void box_wall(float e, float& q, float& v, float lo, float hi) {
+  const bool below = q < lo;
+  const bool above = q > hi;
+  const bool reflect = (below && v < 0.0f) || (above && v > 0.0f);
+  v = reflect ? -e * v : v;
+  q = below ? lo : (above ? hi : q);
+}
+
+// Symplectic Euler (v += a dt, then x += v dt with the new velocity) and the box walls, in
+// one loop: each slot's arithmetic is that of the two loops apart, in the same order.
+void integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s) {
+  const float lx = static_cast<float>(domain.min.x), hx = static_cast<float>(domain.max.x);
+  const float ly = static_cast<float>(domain.min.y), hy = static_cast<float>(domain.max.y);
+  const float lz = static_cast<float>(domain.min.z), hz = static_cast<float>(domain.max.z);
   const long n = static_cast<long>(s.size());
-#pragma omp parallel for simd num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk)
+#pragma omp for simd schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < n; ++i) {
     s.vx[i] += s.ax[i] * dt;
     s.vy[i] += s.ay[i] * dt;
@@ -142,6 +151,9 @@ void integrate_symplectic_euler(ParticleState& s, float dt, int threads) {
     s.x[i] += s.vx[i] * dt;
     s.y[i] += s.vy[i] * dt;
     s.z[i] += s.vz[i] * dt;
+    box_wall(e, s.x[i], s.vx[i], lx, hx);
+    box_wall(e, s.y[i], s.vy[i], ly, hy);
+    box_wall(e, s.z[i], s.vz[i], lz, hz);
   }
 }
 
@@ -152,34 +164,31 @@ void apply_box_walls(const Box& domain, double restitution, ParticleState& s, in
   const float lx = static_cast<float>(domain.min.x), hx = static_cast<float>(domain.max.x);
   const float ly = static_cast<float>(domain.min.y), hy = static_cast<float>(domain.max.y);
   const float lz = static_cast<float>(domain.min.z), hz = static_cast<float>(domain.max.z);
-  // Clamp into [lo, hi] and reflect only a velocity that points out of the box.
-  const auto wall = [e](float& q, float& v, float lo, float hi) {
-    const bool below = q<lo, above = q> hi;
-    const bool reflect = (below && v < 0.0f) || (above && v > 0.0f);
-    v = reflect ? -e * v : v;
-    q = below ? lo : (above ? hi : q);
-  };
   const long n = static_cast<long>(s.size());
 #pragma omp parallel for simd num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk)
   for (long i = 0; i < n; ++i) {
-    wall(s.x[i], s.vx[i], lx, hx);
-    wall(s.y[i], s.vy[i], ly, hy);
-    wall(s.z[i], s.vz[i], lz, hz);
+    box_wall(e, s.x[i], s.vx[i], lx, hx);
+    box_wall(e, s.y[i], s.vy[i], ly, hy);
+    box_wall(e, s.z[i], s.vz[i], lz, hz);
   }
 }
 
 SolverStepInfo SolverMuller2003::step(const SolverContext& ctx, ParticleState& state) {
   if (mass_over_rho_.size() != state.size()) resize(state.size());
   const MullerKernels kernels(ctx.params.smoothing_length());
-  // Each pass starts with fresh neighbourhoods: positions moved since the last gather.
   hoods_.resize(static_cast<size_t>(ctx.threads));
-  for (Neighborhood& nb : hoods_) nb.invalidate();
-  const uint64_t neighbors = compute_density_pressure(ctx, kernels, state, mass_over_rho_, hoods_);
-  for (Neighborhood& nb : hoods_) nb.invalidate();
-  compute_accelerations(ctx, kernels, state, mass_over_rho_, hoods_);
   const float dt = static_cast<float>(ctx.params.time_step);
-  integrate_symplectic_euler(state, dt, ctx.threads);
-  apply_box_walls(ctx.domain, ctx.params.wall_restitution, state, ctx.threads);
+  const float e = static_cast<float>(ctx.params.wall_restitution);
+  uint64_t neighbors = 0;
+  // One team for the whole step: waking a team cost about as much as a barrier, and the step
+  // had four. Each pass ends with its loop's barrier: the next one reads every slot's result.
+#pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors)
+  {
+    Neighborhood& nb = hoods_[omp_get_thread_num()];
+    neighbors = compute_density_pressure(ctx, kernels, state, mass_over_rho_, nb);
+    compute_accelerations(ctx, kernels, state, mass_over_rho_, nb);
+    integrate_and_walls(ctx.domain, e, dt, state);
+  }
   SolverStepInfo info;
   info.dt = ctx.params.time_step;
   info.avg_neighbors = state.size() ? static_cast<double>(neighbors) / state.size() : 0.0;
