@@ -11,11 +11,12 @@ namespace sph {
 
 namespace {
 
-// A row is ~24 floats (3 cells of ~8). A libc memcpy call per row and field cost more than
-// the copy itself; with AVX-512 a row is one or two inline 16-float moves. The last load is
-// masked (nothing past the row is read) but its store is not (masked stores are slow on AMD):
-// it may write up to 15 floats past the row, which the next row, the padding or the slack
-// behind the last field takes.
+// A row is ~24 floats (3 cells of ~8): a libc memcpy call per row and field (72 a cell in the
+// Müller force pass) was 11% of the Müller step in a profile. With AVX-512 a row is one or two
+// inline 16-float moves, a few percent faster over the step (the profile puts the rest of the
+// copy on its loads from the rows). The last load is masked (nothing past the row is read),
+// its store is not: it may write up to 15 floats past the row, which the next row, the padding
+// or the slack behind the last field takes.
 inline void copy_row(float* dst, const float* src, size_t n) {
 #if defined(__AVX512F__)
   size_t o = 0;

@@ -29,11 +29,13 @@ namespace {
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
 #define SPH_MULLER_AVX512 1
 // The pair loops by hand for AVX-512, 16 gathered neighbours at a time. The 27 cells hold about
-// 7 times the volume of the kernel's sphere, so many 16-neighbour blocks hold no neighbour
-// within h: they are skipped (their lanes would add exactly 0). The force takes 1/r from
-// rsqrt14 and one Newton step (within 2 ulp of 1/sqrt) instead of a square root and a
-// division, the two slowest instructions of the loop. Lanes are summed in a fixed order, so
-// every slot's result is still independent of the thread split.
+// 6 times the volume of the kernel's sphere, so many 16-neighbour blocks hold no neighbour
+// within h (half of the 14 per particle in the benchmark's lattice): the loops skip them
+// (their lanes would add exactly 0; this pays in the force loop and is neutral in the density
+// loop). The force takes 1/r from rsqrt14 and one Newton step (within 2 ulp of 1/sqrt)
+// instead of a square root and a division, the two slowest instructions of the loop. Lanes
+// are summed in a fixed order, so every slot's result is still independent of the thread
+// split.
 
 // Sum of the 16 lanes in a fixed order: halves, quarters, pairs. (GCC 12's
 // _mm512_reduce_add_ps and 512-bit shuffles warn -Wmaybe-uninitialized from its own header.)
