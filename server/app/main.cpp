@@ -55,5 +55,6 @@ int main(int argc, char** argv) {
     }
   }
   server.value()->stop();
+  std::printf("%s\n", server.value()->summary_line().c_str());
   return 0;
 }

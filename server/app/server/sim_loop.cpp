@@ -94,6 +94,20 @@ void SimLoop::run(const std::atomic<bool>& stop) {
   }
   if (state_.pending_step) handler_.finish_stepping(wire::ErrorCode_INTERNAL, "server stopping");
   log_.clear_status();
+  end_wall_ = Clock::now();
+}
+
+std::string SimLoop::summary_line() const {
+  const Simulation& sim = *state_.sim;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "sph-server done steps=%" PRIu64
+                " sim_time=%.9g wall_s=%.3f particles=%zu "
+                "state_hash=%016" PRIx64,
+                sim.step_count(), sim.time(),
+                std::chrono::duration<double>(end_wall_ - start_wall_).count(),
+                sim.particles().size(), sim.state_hash());
+  return line;
 }
 
 SimLoop::Clock::time_point SimLoop::next_step_due() const {

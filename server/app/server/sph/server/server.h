@@ -28,6 +28,8 @@ class Server {
   // Stops both threads and joins them; safe to call twice.
   void stop();
   const Endpoints& endpoints() const { return io_loop_->endpoints(); }
+  // After stop(): the run's one-line summary (SimLoop::summary_line).
+  std::string summary_line() const { return sim_loop_->summary_line(); }
 
  private:
   Server(const ServerOptions& options, Logger& log);

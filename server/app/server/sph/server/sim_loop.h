@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <string>
 
 #include "sph/codec/event_codec.h"
 #include "sph/server/channels.h"
@@ -24,6 +25,9 @@ class SimLoop {
   // Runs until stop is set or, in batch mode, the requested steps are done.
   void run(const std::atomic<bool>& stop);
   bool batch_done() const { return batch_done_.load(); }
+  // After run() has returned: "sph-server done steps=N sim_time=T wall_s=W particles=P
+  // state_hash=<16 hex digits>", so that a shell can compare two runs bit for bit.
+  std::string summary_line() const;
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -61,6 +65,7 @@ class SimLoop {
   bool slow_reported_ = false;
   bool ran_whole_tick_ = false;  // running (not paused or stepping) since the last tick
   Clock::time_point start_wall_;
+  Clock::time_point end_wall_;
   Clock::time_point next_progress_;
 };
 
