@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -75,6 +76,12 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
                    ->capture_default_str();
   app.add_option("--set", o.param_overrides,
                  "NAME=VALUE over the scene's parameters (repeatable; see sphctl params)");
+  app.add_option("--restore", o.restore_path, "Continue from a checkpoint file instead of a scene");
+  app.add_option("--checkpoint", o.checkpoint_path,
+                 "Write a checkpoint to FILE when the server stops (atomically)");
+  app.add_option("--checkpoint-every", o.checkpoint_every_s,
+                 "... and every SECONDS of wall time (needs --checkpoint)")
+      ->check(CLI::Range(0.1, 1e7));
   app.add_flag("--quantize", o.quantize,
                "Send positions and colours as 16-bit integers (half the frame size)");
   const std::map<std::string, LogLevel> levels{{"error", LogLevel::kError},
@@ -89,6 +96,10 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return runtime::exit_for_parse_error(app, e, "sph-server");
+  }
+  if (o.checkpoint_every_s > 0 && o.checkpoint_path.empty()) {
+    std::fprintf(stderr, "sph-server: error: --checkpoint-every needs --checkpoint FILE\n");
+    return runtime::kExitUsage;
   }
   // IsMember with ignore_case has stored the matching choice's own spelling.
   o.pace = pace_name == "max" ? Pace::kMax : Pace::kRealtime;

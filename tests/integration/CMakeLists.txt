@@ -11,6 +11,7 @@ add_executable(sph_integration_tests
   pacing_test.cpp
   hardening_test.cpp
   cli_test.cpp
+  checkpoint_test.cpp
 )
 target_link_libraries(sph_integration_tests PRIVATE sph_client GTest::gtest_main sph_build_flags)
 target_compile_definitions(sph_integration_tests PRIVATE

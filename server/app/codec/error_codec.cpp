@@ -18,6 +18,9 @@ wire::ErrorCode to_wire(sph::ErrorCode code) {
       return wire::ErrorCode_SCENE_ERROR;
     case sph::ErrorCode::kInvalidState:
       return wire::ErrorCode_INVALID_STATE;
+    // No request reads or writes files yet; a file error then is the scene's.
+    case sph::ErrorCode::kFileError:
+      return wire::ErrorCode_SCENE_ERROR;
   }
   return wire::ErrorCode_INTERNAL;
 }

@@ -1,5 +1,6 @@
 #include "sph/server/server.h"
 
+#include "sph/checkpoint_file.h"
 #include "sph/scene_files.h"
 
 namespace sph::server {
@@ -12,6 +13,7 @@ Server::~Server() {
 
 Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logger& log) {
   std::unique_ptr<Server> server(new Server(options, log));
+  if (!options.restore_path.empty()) return open_restored(std::move(server), options, log);
   auto scene = load_scene(options.scene);
   if (!scene) return scene.error();
   std::vector<ParamUpdate> overrides;
@@ -27,14 +29,44 @@ Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logge
   }
   auto sim = Simulation::create(scene.value(), options.threads);
   if (!sim) return sim.error();
+  return finish_open(std::move(server), std::move(sim.value()), scene.value().name, log);
+}
 
+Result<std::unique_ptr<Server>> Server::open_restored(std::unique_ptr<Server> server,
+                                                      const ServerOptions& options, Logger& log) {
+  auto checkpoint = read_checkpoint(options.restore_path);
+  if (!checkpoint) return checkpoint.error();
+  auto sim = Simulation::restore(checkpoint.value(), options.threads);
+  if (!sim) return sim.error();
+  // --set on top of a checkpoint is a deliberate change of the run: applied as a batch.
+  std::vector<ParamUpdate> overrides;
+  for (const std::string& text : options.param_overrides) {
+    auto update = parse_param_assignment(text);
+    if (!update) return Error{update.error().code, "--set: " + update.error().message, "set"};
+    overrides.push_back(update.value());
+  }
+  // Only when there are some: any parameter change restarts DFSPH's warm start.
+  if (!overrides.empty()) {
+    if (auto changed = sim.value()->set_params(overrides); !changed) {
+      return Error{changed.error().code, "--set: " + changed.error().message, "set"};
+    }
+  }
+  log.info("restored " + options.restore_path + " at step " +
+           std::to_string(sim.value()->step_count()));
+  return finish_open(std::move(server), std::move(sim.value()), checkpoint.value().scene.name, log);
+}
+
+Result<std::unique_ptr<Server>> Server::finish_open(std::unique_ptr<Server> server,
+                                                    std::unique_ptr<Simulation> sim,
+                                                    const std::string& scene_name, Logger& log) {
+  const ServerOptions& options = server->options_;
   server->io_loop_ = std::make_unique<IoLoop>(server->options_, server->channels_, log);
   if (auto failed = server->io_loop_->bind()) {
     return Error{ErrorCode::kInvalidState, *failed, "endpoint"};
   }
   SimState state;
-  state.sim = std::move(sim.value());
-  state.scene_name = scene.value().name;
+  state.sim = std::move(sim);
+  state.scene_name = scene_name;
   state.run_state = options.start_paused && options.batch_steps == 0 ? wire::RunState_Paused
                                                                      : wire::RunState_Running;
   server->sim_loop_ = std::make_unique<SimLoop>(server->options_, server->io_loop_->endpoints(),

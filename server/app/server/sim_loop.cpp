@@ -1,5 +1,7 @@
 #include "sph/server/sim_loop.h"
 
+#include "sph/checkpoint_file.h"
+
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
@@ -53,6 +55,7 @@ void SimLoop::run(const std::atomic<bool>& stop) {
   tick_wall_ = now;
   start_wall_ = now;
   next_progress_ = now;
+  next_checkpoint_ = now + checkpoint_period();
   state_.repace = true;
   state_.stats.run_state = state_.run_state;
   handler_.emit_event(events_.scene_loaded(state_.scene_name,
@@ -87,6 +90,10 @@ void SimLoop::run(const std::atomic<bool>& stop) {
     if (t >= next_publish_) publish_frame();
     if (t - tick_wall_ >= 1s) tick_second(t);
     if (options_.batch_steps > 0 && t >= next_progress_) show_progress(t);
+    if (options_.checkpoint_every_s > 0 && t >= next_checkpoint_) {
+      write_checkpoint_now();
+      next_checkpoint_ = t + checkpoint_period();
+    }
     // Sleep (paused, or ahead of the wall clock) until the next thing to do or a request.
     if (wake_at > Clock::now()) {
       channels_.requests.wait_until(std::min(wake_at, Clock::now() + kMaxIdleWait));
@@ -94,7 +101,25 @@ void SimLoop::run(const std::atomic<bool>& stop) {
   }
   if (state_.pending_step) handler_.finish_stepping(wire::ErrorCode_INTERNAL, "server stopping");
   log_.clear_status();
+  if (!options_.checkpoint_path.empty()) write_checkpoint_now();
   end_wall_ = Clock::now();
+}
+
+SimLoop::Clock::duration SimLoop::checkpoint_period() const {
+  return std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.checkpoint_every_s));
+}
+
+void SimLoop::write_checkpoint_now() {
+  // On the simulation thread, between steps: the state cannot change under the writer. A
+  // failure is logged and the run goes on; the previous file stays as it was.
+  const Simulation& sim = *state_.sim;
+  if (auto s = write_checkpoint(options_.checkpoint_path, sim.checkpoint()); !s) {
+    log_.warn(s.error().message);
+    return;
+  }
+  log_.info("checkpoint " + options_.checkpoint_path + " written at step " +
+            std::to_string(sim.step_count()));
 }
 
 std::string SimLoop::summary_line() const {
@@ -150,7 +175,8 @@ void SimLoop::step_once() {
     handler_.set_run_state(wire::RunState_Paused);
   }
 
-  if (options_.batch_steps > 0 && state_.sim->step_count() >= options_.batch_steps) {
+  // --steps N counts this run's steps (a restored run goes on N steps from its checkpoint).
+  if (options_.batch_steps > 0 && total_steps_ >= options_.batch_steps) {
     publish_frame();  // the final state
     show_progress(Clock::now());
     batch_done_.store(true);
@@ -225,7 +251,7 @@ void SimLoop::check_keeping_up() {
 void SimLoop::show_progress(Clock::time_point now) {
   next_progress_ = now + 250ms;
   if (!options_.console || !log_.is_terminal()) return;
-  const double done = static_cast<double>(state_.sim->step_count());
+  const double done = static_cast<double>(total_steps_);
   const double total = static_cast<double>(options_.batch_steps);
   const double frac = std::clamp(done / total, 0.0, 1.0);
   const double elapsed = std::chrono::duration<double>(now - start_wall_).count();
@@ -235,8 +261,8 @@ void SimLoop::show_progress(Clock::time_point now) {
   char line[256];
   std::snprintf(line, sizeof line, "[%.*s%.*s] %5.1f%%  %" PRIu64 "/%" PRIu64 "  ETA %6.1f s",
                 filled, "##############################", kWidth - filled,
-                "..............................", 100.0 * frac, state_.sim->step_count(),
-                options_.batch_steps, eta);
+                "..............................", 100.0 * frac, total_steps_, options_.batch_steps,
+                eta);
   log_.status(line);
 }
 

@@ -17,6 +17,7 @@ enum class ErrorCode {
   kReadOnly,      // derived quantity, cannot be set
   kSceneError,    // scene text or file broken
   kInvalidState,  // request not possible now (e.g. no scene loaded)
+  kFileError,     // a file that cannot be read or written, or is damaged, foreign or newer
 };
 
 const char* error_code_name(ErrorCode code);

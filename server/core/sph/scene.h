@@ -48,6 +48,10 @@ inline constexpr size_t kMaxSceneParticles = 4'000'000;
 // Parses and validates scene JSON. source names the text in errors (usually the file path).
 Result<Scene> parse_scene(std::string_view json_text, std::string_view source);
 
+// The scene as JSON text that parse_scene reads back to the same scene (doubles exactly);
+// what a checkpoint stores.
+std::string scene_to_json(const Scene& scene);
+
 // Fills the scene's blocks on a lattice of params.particle_spacing. Particles of overlapping
 // blocks are seeded once; a lattice point outside the domain is skipped.
 Result<ParticleState> seed_particles(const Scene& scene, const Params& params);

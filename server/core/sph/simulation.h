@@ -8,6 +8,7 @@
 #include <span>
 
 #include "sph/boundary_akinci2012.h"
+#include "sph/checkpoint.h"
 #include "sph/neighbor_grid.h"
 #include "sph/params.h"
 #include "sph/particles.h"
@@ -38,6 +39,11 @@ class Simulation {
 
   // Back to the scene's initial particles, keeping the current parameters.
   Status reset();
+
+  // Everything the next step depends on (sph/checkpoint.h).
+  Checkpoint checkpoint() const;
+  // A simulation that continues from c exactly as the one that made it would have.
+  static Result<std::unique_ptr<Simulation>> restore(const Checkpoint& c, int threads = 0);
 
   void set_threads(int threads);
   int threads() const { return threads_; }

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sph/checkpoint.h"
 #include "sph/neighbor_grid.h"
 #include "sph/params.h"
 #include "sph/particles.h"
@@ -54,6 +55,13 @@ class Solver {
   virtual void resize(size_t particles) = 0;
   // Bytes of per-particle scratch the solver holds.
   virtual size_t memory_bytes() const = 0;
+  // What the solver carries from one step to the next, for checkpoints (none by default);
+  // load_state, called after resize(), takes back exactly what save_state gave, or refuses.
+  virtual SolverState save_state() const { return {}; }
+  virtual Status load_state(const SolverState& state) {
+    if (state.arrays.empty() && state.scalars.empty()) return Ok{};
+    return Error{ErrorCode::kFileError, "this solver keeps no state between steps", "solver"};
+  }
   // True when the solver wants SolverContext::boundary (boundary particles instead of the
   // wall clamp).
   virtual bool uses_boundary() const { return false; }

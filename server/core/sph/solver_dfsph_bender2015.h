@@ -53,6 +53,9 @@ class SolverDfsphBender2015 final : public Solver {
   void resize(size_t particles) override;
   size_t memory_bytes() const override;
   bool uses_boundary() const override { return true; }
+  // The warm start's pressures by id and the last dt: what the next step starts from.
+  SolverState save_state() const override;
+  Status load_state(const SolverState& state) override;
 
  private:
   // Jacobi pressure solve on the current velocities. density: predicted density error

@@ -18,6 +18,8 @@ const char* error_code_name(ErrorCode code) {
       return "SCENE_ERROR";
     case ErrorCode::kInvalidState:
       return "INVALID_STATE";
+    case ErrorCode::kFileError:
+      return "FILE_ERROR";
   }
   return "UNKNOWN";
 }

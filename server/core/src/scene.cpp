@@ -236,6 +236,50 @@ Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
   return scene;
 }
 
+namespace {
+
+json vec3_json(const Vec3& v) {
+  return json::array({v.x, v.y, v.z});
+}
+
+json region_json(const Region& r) {
+  if (r.shape == Region::Shape::kSphere) {
+    return {{"shape", "sphere"}, {"center", vec3_json(r.center)}, {"radius", r.radius}};
+  }
+  return {{"shape", "box"}, {"min", vec3_json(r.box.min)}, {"max", vec3_json(r.box.max)}};
+}
+
+}  // namespace
+
+std::string scene_to_json(const Scene& scene) {
+  json blocks = json::array(), obstacles = json::array();
+  for (const FluidBlock& b : scene.blocks) {
+    json j = region_json(b);
+    j["velocity"] = vec3_json(b.velocity);
+    blocks.push_back(std::move(j));
+  }
+  for (const Obstacle& o : scene.obstacles) obstacles.push_back(region_json(o));
+  json params = json::object();
+  for (const ParamUpdate& u : scene.overrides) {
+    if (const double* d = std::get_if<double>(&u.value)) {
+      params[u.name] = *d;
+    } else if (const Vec3* v = std::get_if<Vec3>(&u.value)) {
+      params[u.name] = vec3_json(*v);
+    } else {
+      params[u.name] = std::get<std::string>(u.value);
+    }
+  }
+  // nlohmann prints doubles in the shortest form that reads back to the same bits.
+  return json{
+      {"name", scene.name},
+      {"description", scene.description},
+      {"domain", {{"min", vec3_json(scene.domain.min)}, {"max", vec3_json(scene.domain.max)}}},
+      {"blocks", std::move(blocks)},
+      {"obstacles", std::move(obstacles)},
+      {"params", std::move(params)}}
+      .dump();
+}
+
 Result<ParticleState> seed_particles(const Scene& scene, const Params& params) {
   const double s = params.particle_spacing;
   const Box& d = scene.domain;

@@ -43,6 +43,33 @@ Status Simulation::reset() {
   return seed();
 }
 
+Checkpoint Simulation::checkpoint() const {
+  return Checkpoint{scene_, params_, state_, time_, steps_, solver_->save_state()};
+}
+
+Result<std::unique_ptr<Simulation>> Simulation::restore(const Checkpoint& c, int threads) {
+  const size_t n = c.particles.size();
+  const ParticleState& p = c.particles;
+  for (size_t size : {p.y.size(), p.z.size(), p.vx.size(), p.vy.size(), p.vz.size(), p.ax.size(),
+                      p.ay.size(), p.az.size(), p.density.size(), p.pressure.size(), p.id.size()}) {
+    if (size != n) {
+      return Error{ErrorCode::kFileError, "particle arrays of different lengths", "particles"};
+    }
+  }
+  std::unique_ptr<Simulation> sim(new Simulation());
+  sim->scene_ = c.scene;
+  sim->params_ = c.params;
+  sim->set_threads(threads);
+  sim->solver_ = make_solver(c.params.solver);
+  sim->state_ = c.particles;
+  sim->solver_->resize(n);
+  if (auto s = sim->solver_->load_state(c.solver); !s) return s.error();
+  sim->time_ = c.time;
+  sim->steps_ = c.steps;
+  sim->stats_.particles = static_cast<uint32_t>(n);
+  return sim;
+}
+
 Result<Simulation::ParamChange> Simulation::set_params(std::span<const ParamUpdate> updates) {
   auto next = apply_param_updates(params_, updates);
   if (!next) return next.error();

@@ -38,6 +38,22 @@ void SolverDfsphBender2015::resize(size_t n) {
   dt_prev_ = 0;
 }
 
+SolverState SolverDfsphBender2015::save_state() const {
+  return {{k_by_id_, kvdt_by_id_}, {has_last_pressures_ ? 1.0 : 0.0, dt_prev_}};
+}
+
+Status SolverDfsphBender2015::load_state(const SolverState& state) {
+  if (state.arrays.size() != 2 || state.scalars.size() != 2 ||
+      state.arrays[0].size() != k_by_id_.size() || state.arrays[1].size() != kvdt_by_id_.size()) {
+    return Error{ErrorCode::kFileError, "DFSPH state does not match its particles", "solver"};
+  }
+  k_by_id_ = state.arrays[0];
+  kvdt_by_id_ = state.arrays[1];
+  has_last_pressures_ = state.scalars[0] != 0.0;
+  dt_prev_ = state.scalars[1];
+  return Ok{};
+}
+
 size_t SolverDfsphBender2015::memory_bytes() const {
   size_t b =
       scratch_->memory_bytes() + wall_pressure_->memory_bytes() + surface_tension_.memory_bytes();

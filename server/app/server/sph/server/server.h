@@ -33,6 +33,12 @@ class Server {
 
  private:
   Server(const ServerOptions& options, Logger& log);
+  static Result<std::unique_ptr<Server>> open_restored(std::unique_ptr<Server> server,
+                                                       const ServerOptions& options, Logger& log);
+  // Binds the endpoints and sets up the simulation thread's loop around sim.
+  static Result<std::unique_ptr<Server>> finish_open(std::unique_ptr<Server> server,
+                                                     std::unique_ptr<Simulation> sim,
+                                                     const std::string& scene_name, Logger& log);
 
   ServerOptions options_;
   Logger& log_;

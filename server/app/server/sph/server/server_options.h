@@ -30,6 +30,12 @@ struct ServerOptions {
   bool console = true;  // status line / progress bar when stderr is a terminal
   // --set name=value: applied over the scene's own parameters, as one all-or-nothing batch.
   std::vector<std::string> param_overrides;
+  // Checkpoints (sph/checkpoint_file.h): written to checkpoint_path when the server stops and,
+  // if checkpoint_every_s > 0, every that many seconds of wall time; restore_path, if set,
+  // replaces the scene with the simulation a checkpoint holds.
+  std::string checkpoint_path;
+  double checkpoint_every_s = 0;
+  std::string restore_path;
 };
 
 }  // namespace sph::server

@@ -37,6 +37,8 @@ class SimLoop {
   void tick_second(Clock::time_point now);
   void show_progress(Clock::time_point now);
   void check_keeping_up();
+  void write_checkpoint_now();
+  Clock::duration checkpoint_period() const;
   Clock::time_point next_step_due() const;
 
   const ServerOptions& options_;
@@ -66,6 +68,7 @@ class SimLoop {
   bool ran_whole_tick_ = false;  // running (not paused or stepping) since the last tick
   Clock::time_point start_wall_;
   Clock::time_point end_wall_;
+  Clock::time_point next_checkpoint_;
   Clock::time_point next_progress_;
 };
 

@@ -1,0 +1,98 @@
+// Checkpoint and restart through the real binary: N steps with --checkpoint, then --restore
+// and M more steps in a new process, end in the state of N + M steps in one run (the summary
+// line's state_hash), for every solver; SIGTERM and --checkpoint-every write one too; a
+// broken file is refused with one line naming it.
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_session.h"
+
+namespace sph::test {
+namespace {
+
+std::vector<std::string> batch_args(std::vector<std::string> extra) {
+  std::vector<std::string> a{SPH_SERVER_EXE,      "--frames",          "tcp://127.0.0.1:*",
+                             "--events",          "tcp://127.0.0.1:*", "--control",
+                             "tcp://127.0.0.1:*", "--log-level",       "warn"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+std::string state_hash(const std::string& out) {
+  const size_t at = out.find("state_hash=", out.find("sph-server done "));
+  return at == std::string::npos ? std::string() : out.substr(at + 11, 16);
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("sph_it_" + name)).string();
+}
+
+TEST(CheckpointRestart, ContinuesBitForBitInANewProcess) {
+  const std::vector<std::vector<std::string>> solvers = {
+      {"--set", "solver=muller2003"},
+      {"--set", "solver=wcsph_becker2007"},
+      {"--set", "solver=dfsph_bender2015", "--set", "warm_start=0.5"},
+      {"--set", "solver=pbf_macklin2013", "--set", "time_step=0.0166667"},
+  };
+  for (const auto& solver : solvers) {
+    SCOPED_TRACE(solver[1]);
+    auto with = [&](std::vector<std::string> extra) {
+      std::vector<std::string> a = {"--scene", "tiny"};
+      a.insert(a.end(), solver.begin(), solver.end());
+      a.insert(a.end(), extra.begin(), extra.end());
+      return batch_args(a);
+    };
+    const std::string file = temp_path("restart.ckpt");
+    std::string straight, first, resumed;
+    ASSERT_EQ(run_program(with({"--steps", "40", "--threads", "2"}), 30000ms, &straight), 0)
+        << straight;
+    ASSERT_EQ(run_program(with({"--steps", "25", "--threads", "1", "--checkpoint", file}), 30000ms,
+                          &first),
+              0)
+        << first;
+    ASSERT_EQ(run_program(batch_args({"--restore", file, "--steps", "15", "--threads", "2"}),
+                          30000ms, &resumed),
+              0)
+        << resumed;
+    std::filesystem::remove(file);
+    EXPECT_NE(resumed.find("sph-server done steps=40 "), std::string::npos) << resumed;
+    ASSERT_EQ(state_hash(straight).size(), 16u) << straight;
+    EXPECT_EQ(state_hash(resumed), state_hash(straight)) << resumed << "\n" << straight;
+  }
+}
+
+TEST(CheckpointRestart, SigtermAndThePeriodWriteCheckpoints) {
+  const std::string file = temp_path("periodic.ckpt");
+  std::filesystem::remove(file);
+  ServerProcess server(tiny_args({"--checkpoint", file, "--checkpoint-every", "0.2"}));
+  ASSERT_TRUE(server.ok()) << server.output();
+  EXPECT_TRUE(eventually([&] { return std::filesystem::exists(file); }, 5000ms));
+  EXPECT_EQ(server.signal_and_wait(SIGTERM, 5000ms), 0);
+  std::string out;
+  EXPECT_EQ(run_program(batch_args({"--restore", file, "--steps", "3"}), 30000ms, &out), 0) << out;
+  EXPECT_NE(out.find("sph-server done steps="), std::string::npos) << out;
+  std::filesystem::remove(file);
+}
+
+TEST(CheckpointRestart, BrokenFilesAreRefusedInOneLine) {
+  const std::string file = temp_path("broken.ckpt");
+  std::ofstream(file) << "not a checkpoint";
+  std::string out;
+  EXPECT_EQ(run_program(batch_args({"--restore", file, "--steps", "3"}), 30000ms, &out), 2);
+  std::filesystem::remove(file);
+  EXPECT_NE(out.find(file), std::string::npos) << out;
+  EXPECT_NE(out.find("not an sph checkpoint"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  EXPECT_EQ(run_program(batch_args({"--restore", temp_path("missing.ckpt"), "--steps", "3"}),
+                        30000ms, &out),
+            2)
+      << out;
+  EXPECT_EQ(run_program(batch_args({"--scene", "tiny", "--checkpoint-every", "1"}), 30000ms, &out),
+            2)
+      << out;
+}
+
+}  // namespace
+}  // namespace sph::test
