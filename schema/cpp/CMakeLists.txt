@@ -18,4 +18,10 @@ target_link_libraries(sph_protocol PUBLIC sph_wire PRIVATE sph_build_flags)
 find_package(cppzmq REQUIRED)
 add_library(sph_client STATIC src/control_client.cpp)
 target_include_directories(sph_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sph_client PUBLIC sph_protocol cppzmq PRIVATE sph_build_flags)
+target_link_libraries(sph_client PUBLIC sph_protocol sph_curve cppzmq PRIVATE sph_build_flags)
+
+# sph_curve: CURVE key files (zcert format, permission checks) and the socket options that use
+# them; the server, every C++ client and sph-keygen (tools/sphctl) link it.
+add_library(sph_curve STATIC src/curve_keys.cpp)
+target_include_directories(sph_curve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sph_curve PUBLIC cppzmq PRIVATE sph_build_flags)
