@@ -2,10 +2,12 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cstdio>
 #include <map>
 #include <string>
 
 #include "sph/runtime/cli_exit.h"
+#include "sph/server/io_loop.h"
 
 namespace sph::server {
 namespace {
@@ -39,7 +41,9 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
       "sph-server: runs an SPH scene headless and serves it over ZeroMQ.\n"
       "Frames (PUB), events (PUB) and control (ROUTER) each have their own endpoint; the\n"
       "defaults listen on the loopback only. A port of '*' picks a free one (the endpoints\n"
-      "bound are printed on stdout). Exit codes: 0 done, 2 usage or input error."};
+      "bound are printed on stdout). Any other address needs CURVE (--curve-secret and\n"
+      "--curve-clients; docs/security.md) or --insecure. Exit codes: 0 done, 2 usage or\n"
+      "input error."};
   app.add_option("--scene", o.scene, "Scene name from the scene folder, or a path to a .json")
       ->capture_default_str();
   app.add_option("--frames", o.frames_endpoint, "Frames PUB endpoint")
@@ -85,6 +89,18 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
   app.add_option("--log-level", level_name, "error, warn, info or debug")
       ->check(CLI::IsMember({"error", "warn", "info", "debug"}, CLI::ignore_case))
       ->capture_default_str();
+  auto* secret =
+      app.add_option("--curve-secret", o.curve_secret,
+                     "CURVE: the server's secret key file (sph-keygen's NAME.key_secret, "
+                     "mode 0600); encrypts and authenticates all three channels");
+  auto* clients = app.add_option("--curve-clients", o.curve_clients,
+                                 "CURVE: directory of the allowed clients' public key files "
+                                 "(NAME.key); any other client is refused");
+  secret->needs(clients);
+  clients->needs(secret);
+  app.add_flag("--insecure", o.insecure,
+               "Allow non-loopback endpoints without CURVE (anyone reaching them may steer)")
+      ->excludes(secret);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -94,6 +110,10 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
   o.pace = pace_name == "max" ? Pace::kMax : Pace::kRealtime;
   o.log_level = levels.at(level_name);
   if (o.batch_steps > 0 && pace->count() == 0) o.pace = Pace::kMax;
+  if (auto problem = curve_requirement_problem(o)) {
+    std::fprintf(stderr, "sph-server: error: %s\n", problem->c_str());
+    return runtime::kExitUsage;
+  }
   return o;
 }
 

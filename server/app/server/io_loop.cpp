@@ -1,5 +1,8 @@
 #include "sph/server/io_loop.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <chrono>
 
 #include "sph/codec/frame_codec.h"
@@ -30,6 +33,35 @@ void common_options(zmq::socket_t& s) {
 
 }  // namespace
 
+bool is_loopback_endpoint(const std::string& endpoint) {
+  if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
+  if (endpoint.rfind("tcp://", 0) != 0) return false;
+  const size_t colon = endpoint.rfind(':');
+  if (colon == std::string::npos || colon < 6) return false;
+  std::string host = endpoint.substr(6, colon - 6);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  in_addr v4{};
+  if (inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  if (inet_pton(AF_INET6, host.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
+  return false;
+}
+
+std::optional<std::string> curve_requirement_problem(const ServerOptions& options) {
+  if (!options.curve_secret.empty() || options.insecure) return std::nullopt;
+  for (const std::string* ep :
+       {&options.frames_endpoint, &options.events_endpoint, &options.control_endpoint}) {
+    if (!is_loopback_endpoint(*ep)) {
+      return "'" + *ep +
+             "' is not a loopback address: give --curve-secret and --curve-clients "
+             "(docs/security.md), or --insecure to serve it unauthenticated";
+    }
+  }
+  return std::nullopt;
+}
+
 IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
     : options_(options),
       channels_(channels),
@@ -49,7 +81,35 @@ IoLoop::IoLoop(const ServerOptions& options, Channels& channels, Logger& log)
   control_.set(zmq::sockopt::maxmsgsize, protocol::kDisconnectRequestBytes);
 }
 
+std::optional<std::string> IoLoop::enable_curve() {
+  auto secret = client::read_secret_certificate(options_.curve_secret);
+  if (!secret) return "--curve-secret " + secret.error.message;
+  auto allowed = client::read_allow_list(options_.curve_clients);
+  if (!allowed) return "--curve-clients " + allowed.error.message;
+  // The handler must answer before the first client can reach a CURVE socket.
+  zap_ = std::make_unique<ZapHandler>(context_, *allowed.value, log_);
+  for (zmq::socket_t* s : {&frames_, &events_, &control_}) {
+    client::apply_server_keys(*s, *secret.value, ZapHandler::kDomain);
+  }
+  log_.info("CURVE on all channels: server key " + secret.value->public_key + ", " +
+            std::to_string(allowed.value->size()) + " client key(s) from " +
+            options_.curve_clients);
+  return std::nullopt;
+}
+
 std::optional<std::string> IoLoop::bind() {
+  if (auto problem = curve_requirement_problem(options_)) return problem;
+  if (!options_.curve_secret.empty()) {
+    if (auto failed = enable_curve()) return failed;
+  } else {
+    // Only --insecure gets here with a non-loopback endpoint.
+    for (const std::string* ep :
+         {&options_.frames_endpoint, &options_.events_endpoint, &options_.control_endpoint}) {
+      if (is_loopback_endpoint(*ep)) continue;
+      log_.warn("--insecure: " + *ep +
+                " is served without CURVE: anyone who can reach it can watch and steer");
+    }
+  }
   struct Target {
     zmq::socket_t& socket;
     const std::string& endpoint;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -15,14 +16,23 @@
 #include "sph/server/endpoints.h"
 #include "sph/server/logger.h"
 #include "sph/server/server_options.h"
+#include "sph/server/zap_handler.h"
 
 namespace sph::server {
+
+// True for endpoints no other host can reach: ipc://, inproc://, and tcp:// on a literal
+// loopback address (127.0.0.0/8, ::1). Names ("localhost", "lo", "*") are not resolved here
+// and count as non-loopback.
+bool is_loopback_endpoint(const std::string& endpoint);
+// Why these options may not bind (a non-loopback endpoint without CURVE or --insecure), if so.
+std::optional<std::string> curve_requirement_problem(const ServerOptions& options);
 
 class IoLoop {
  public:
   IoLoop(const ServerOptions& options, Channels& channels, Logger& log);
 
-  // Binds the three sockets; on failure, a message naming the endpoint and why.
+  // Binds the three sockets (with --curve-secret: as CURVE servers, after starting the ZAP
+  // handler on the allow-list); on failure, a message naming the endpoint or key file and why.
   std::optional<std::string> bind();
   const Endpoints& endpoints() const { return endpoints_; }
 
@@ -31,6 +41,8 @@ class IoLoop {
   void run(const std::atomic<bool>& stop);
 
  private:
+  // Reads the key files, starts the ZAP handler and makes the three sockets CURVE servers.
+  std::optional<std::string> enable_curve();
   void receive_requests();
   void handle_request(std::vector<zmq::message_t>& parts);
   void send_reply(const Envelope& envelope, const protocol::Bytes& payload);
@@ -44,6 +56,8 @@ class IoLoop {
   zmq::socket_t frames_;
   zmq::socket_t events_;
   zmq::socket_t control_;
+  // Declared after the sockets: destroyed before them and the context (its thread joined).
+  std::unique_ptr<ZapHandler> zap_;
   Endpoints endpoints_;
   codec::FrameSnapshot snapshot_;
   flatbuffers::FlatBufferBuilder frame_builder_{1 << 20};

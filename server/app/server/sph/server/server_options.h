@@ -30,6 +30,11 @@ struct ServerOptions {
   bool console = true;  // status line / progress bar when stderr is a terminal
   // --set name=value: applied over the scene's own parameters, as one all-or-nothing batch.
   std::vector<std::string> param_overrides;
+  // CURVE (docs/security.md): the server's NAME.key_secret and a directory of client NAME.key
+  // files; empty: no CURVE, allowed only on loopback endpoints unless insecure is set.
+  std::string curve_secret;
+  std::string curve_clients;
+  bool insecure = false;  // bind non-loopback endpoints without CURVE (a warning is logged)
 };
 
 }  // namespace sph::server
