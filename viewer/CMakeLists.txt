@@ -27,7 +27,7 @@ set_target_properties(sph_viewer_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(sph_viewer_net STATIC src/net_client.cpp)
 target_include_directories(sph_viewer_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sph_viewer_net
-  PUBLIC sph_protocol cppzmq Threads::Threads
+  PUBLIC sph_protocol sph_curve cppzmq Threads::Threads
   PRIVATE sph_build_flags)
 
 add_executable(sph-viewer

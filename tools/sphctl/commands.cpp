@@ -39,7 +39,7 @@ struct Exchange {
 
 Exchange send_request(const GlobalOptions& g, const std::function<Bytes(uint64_t)>& make) {
   zmq::context_t ctx(1);
-  ControlClient control(ctx, g.control, std::chrono::milliseconds(g.timeout_ms));
+  ControlClient control(ctx, g.control, std::chrono::milliseconds(g.timeout_ms), g.curve);
   Exchange ex;
   ex.reply = control.request(make(control.next_id()));
   if (ex.reply.status == Reply::Status::kTimeout) {
@@ -292,9 +292,10 @@ int cmd_color(const GlobalOptions& g, const std::string& field) {
 int cmd_watch(const GlobalOptions& g, const WatchOptions& w) {
   zmq::context_t ctx(1);
   // A small receive queue: a slow terminal shows recent frames; sequence gaps count the rest.
-  zmq::socket_t frames = client::make_subscriber(ctx, g.frames, false, 4);
+  const client::ClientKeys* keys = g.curve ? &*g.curve : nullptr;
+  zmq::socket_t frames = client::make_subscriber(ctx, g.frames, false, 4, keys);
   std::optional<zmq::socket_t> events;
-  if (!w.no_events) events = client::make_subscriber(ctx, g.events);
+  if (!w.no_events) events = client::make_subscriber(ctx, g.events, false, 1000, keys);
   zmq::pollitem_t items[2] = {{frames.handle(), 0, ZMQ_POLLIN, 0},
                               {events ? events->handle() : nullptr, 0, ZMQ_POLLIN, 0}};
   const int n_items = events ? 2 : 1;

@@ -2,8 +2,11 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "sph/client/curve_keys.h"
 
 namespace sph::ctl {
 
@@ -13,6 +16,8 @@ struct GlobalOptions {
   std::string frames = "tcp://127.0.0.1:5555";
   bool json = false;
   int timeout_ms = 3000;
+  // --server-key and --client-key, read before any command runs; none on the loopback.
+  std::optional<client::ClientKeys> curve;
 };
 
 struct WatchOptions {

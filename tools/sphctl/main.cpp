@@ -1,6 +1,7 @@
 // sphctl: scripted control of sph-server from a shell. One command per run; the exit status
 // says how it went (see exit_codes.h).
 #include <CLI/CLI.hpp>
+#include <cstdio>
 
 #include "commands.h"
 #include "exit_codes.h"
@@ -22,6 +23,26 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", g.timeout_ms, "Milliseconds to wait for a reply")
       ->check(CLI::Range(1, 3'600'000))
       ->capture_default_str();
+  std::string server_key, client_key;
+  auto* skey = app.add_option("--server-key", server_key,
+                              "CURVE: the server's public key file (its NAME.key)");
+  auto* ckey = app.add_option("--client-key", client_key,
+                              "CURVE: our secret key file (NAME.key_secret, mode 0600)");
+  skey->needs(ckey);
+  ckey->needs(skey);
+  // Keys are read once the command line is parsed and before the command runs; a bad key file
+  // ends sphctl with one line and the usage code.
+  struct KeyFailure {
+    std::string message;
+  };
+  app.parse_complete_callback([&] {
+    if (server_key.empty()) return;
+    auto server = sph::client::read_public_certificate(server_key);
+    if (!server) throw KeyFailure{"--server-key " + server.error.message};
+    auto mine = sph::client::read_secret_certificate(client_key);
+    if (!mine) throw KeyFailure{"--client-key " + mine.error.message};
+    g.curve = sph::client::ClientKeys{server.value->public_key, *mine.value};
+  });
   app.require_subcommand(1);
 
   int rc = kExitOk;
@@ -74,6 +95,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return sph::runtime::exit_for_parse_error(app, e, "sphctl");
+  } catch (const KeyFailure& e) {
+    std::fprintf(stderr, "sphctl: error: %s\n", e.message.c_str());
+    return kExitUsage;
   }
   return rc;
 }

@@ -68,6 +68,7 @@ zmq::socket_t NetClient::open_control(zmq::context_t& ctx) {
   zmq::socket_t s(ctx, zmq::socket_type::dealer);
   common_options(s);
   s.set(zmq::sockopt::maxmsgsize, int64_t{64} << 20);
+  if (endpoints_.curve) client::apply_client_keys(s, *endpoints_.curve);
   s.connect(endpoints_.control);
   return s;
 }
@@ -78,12 +79,14 @@ void NetClient::run() {
   common_options(frames);
   frames.set(zmq::sockopt::conflate, 1);  // SUB side only; frames are single-part
   frames.set(zmq::sockopt::subscribe, "");
+  if (endpoints_.curve) client::apply_client_keys(frames, *endpoints_.curve);
   frames.connect(endpoints_.frames);
 
   zmq::socket_t events(ctx, zmq::socket_type::sub);
   common_options(events);
   events.set(zmq::sockopt::subscribe, "");
   events.set(zmq::sockopt::maxmsgsize, int64_t{64} << 20);
+  if (endpoints_.curve) client::apply_client_keys(events, *endpoints_.curve);
   events.connect(endpoints_.events);
 
   zmq::socket_t control = open_control(ctx);

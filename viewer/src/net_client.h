@@ -17,6 +17,7 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "sph/client/curve_keys.h"
 #include "sph/protocol/messages.h"
 
 namespace sph::viewer {
@@ -52,6 +53,8 @@ struct Endpoints {
   std::string frames = "tcp://127.0.0.1:5555";
   std::string events = "tcp://127.0.0.1:5556";
   std::string control = "tcp://127.0.0.1:5557";
+  // CURVE keys for all three (--server-key, --client-key); none on the loopback.
+  std::optional<client::ClientKeys> curve;
 };
 
 struct NetCounters {

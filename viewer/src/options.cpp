@@ -2,6 +2,7 @@
 #include "sph/runtime/cli_exit.h"
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 
 namespace sph::viewer {
 
@@ -45,10 +46,26 @@ std::optional<int> parse_options(int argc, char** argv, Options* o) {
   app.add_option("--pitch", o->pitch_deg, "Initial camera pitch [deg]")->capture_default_str();
   app.add_option("--shader-dir", o->shader_dir,
                  "Folder with the *.vert/*.frag files (default: shaders/ next to the binary)");
+  std::string server_key, client_key;
+  auto* skey = app.add_option("--server-key", server_key,
+                              "CURVE: the server's public key file (its NAME.key)");
+  auto* ckey = app.add_option("--client-key", client_key,
+                              "CURVE: our secret key file (NAME.key_secret, mode 0600)");
+  skey->needs(ckey);
+  ckey->needs(skey);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return runtime::exit_for_parse_error(app, e, "sph-viewer");
+  }
+  if (!server_key.empty()) {
+    auto keys = client::load_client_keys(server_key, client_key);
+    if (!keys) {
+      const char* flag = keys.error.path == server_key ? "--server-key" : "--client-key";
+      std::fprintf(stderr, "sph-viewer: error: %s %s\n", flag, keys.error.message.c_str());
+      return runtime::kExitUsage;
+    }
+    o->endpoints.curve = *keys.value;
   }
   if (!server.empty()) {
     if (frames->count() == 0) o->endpoints.frames = "tcp://" + server + ":5555";

@@ -5,8 +5,11 @@
 namespace sph::client {
 
 ControlClient::ControlClient(zmq::context_t& context, std::string endpoint,
-                             std::chrono::milliseconds timeout)
-    : context_(context), endpoint_(std::move(endpoint)), timeout_(timeout) {
+                             std::chrono::milliseconds timeout, std::optional<ClientKeys> curve)
+    : context_(context),
+      endpoint_(std::move(endpoint)),
+      timeout_(timeout),
+      curve_(std::move(curve)) {
   open();
 }
 
@@ -16,6 +19,7 @@ void ControlClient::open() {
   // A reply to an earlier, abandoned request is discarded rather than taken for this one.
   socket_.set(zmq::sockopt::req_correlate, 1);
   socket_.set(zmq::sockopt::req_relaxed, 1);
+  if (curve_) apply_client_keys(socket_, *curve_);
   socket_.connect(endpoint_);
 }
 
@@ -39,12 +43,13 @@ Reply ControlClient::request(const protocol::Bytes& request) {
 }
 
 zmq::socket_t make_subscriber(zmq::context_t& context, const std::string& endpoint, bool conflate,
-                              int receive_hwm) {
+                              int receive_hwm, const ClientKeys* curve) {
   zmq::socket_t s(context, zmq::socket_type::sub);
   s.set(zmq::sockopt::linger, 0);
   s.set(zmq::sockopt::rcvhwm, receive_hwm);
   if (conflate) s.set(zmq::sockopt::conflate, 1);
   s.set(zmq::sockopt::subscribe, "");
+  if (curve) apply_client_keys(s, *curve);
   s.connect(endpoint);
   return s;
 }

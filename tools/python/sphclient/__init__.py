@@ -4,5 +4,7 @@ Needs Debian's python3-zmq, python3-flatbuffers and python3-numpy, and the flatc
 ``sph.wire`` modules on PYTHONPATH (``<build>/python``, made by the build).
 """
 from .client import Client, Frame, ParamError, ServerError, Timeout, ERROR_NAMES
+from .keys import KeyFileError, LoosePermissionsError
 
-__all__ = ["Client", "Frame", "ParamError", "ServerError", "Timeout", "ERROR_NAMES"]
+__all__ = ["Client", "Frame", "ParamError", "ServerError", "Timeout", "ERROR_NAMES",
+           "KeyFileError", "LoosePermissionsError"]

@@ -7,6 +7,8 @@ import flatbuffers
 import numpy as np
 import zmq
 
+from .keys import apply_client_keys, read_public, read_secret
+
 try:
     from sph.wire import (ColorField, ControlReply, ControlRequest, ErrorCode, Event,
                           EventBody, Frame as WireFrame, GetParams, Hello, HelloReply,
@@ -139,14 +141,23 @@ def decode_frame(buf):
 
 
 class Client:
-    """Client(control="tcp://127.0.0.1:5557", frames=..., events=..., timeout_ms=3000).
+    """Client(control="tcp://127.0.0.1:5557", frames=..., events=..., timeout_ms=3000,
+    server_key=None, client_key=None).
 
     Every method sends one request and returns its result, or raises ServerError carrying the
-    server's error code, or Timeout.
+    server's error code, or Timeout. For a server with CURVE, server_key is the path of its
+    public key file (NAME.key) and client_key that of ours (NAME.key_secret, mode 0600); a bad
+    or loose key file raises KeyFileError (LoosePermissionsError) naming it.
     """
 
     def __init__(self, control="tcp://127.0.0.1:5557", frames="tcp://127.0.0.1:5555",
-                 events="tcp://127.0.0.1:5556", timeout_ms=3000, name="sphclient"):
+                 events="tcp://127.0.0.1:5556", timeout_ms=3000, name="sphclient",
+                 server_key=None, client_key=None):
+        if (server_key is None) != (client_key is None):
+            raise ValueError("server_key and client_key go together")
+        self._curve = None
+        if server_key is not None:
+            self._curve = (read_public(server_key),) + read_secret(client_key)
         self.control_endpoint, self.frames_endpoint, self.events_endpoint = control, frames, events
         self.timeout_ms = timeout_ms
         self.name = name
@@ -166,12 +177,17 @@ class Client:
     def __exit__(self, *exc):
         self.close()
 
+    def _secure(self, sock):
+        if self._curve is not None:
+            apply_client_keys(sock, *self._curve)
+
     # -- requests ------------------------------------------------------------------------
     def _open(self):
         if self._req is not None:
             self._req.close(linger=0)
         self._req = self._ctx.socket(zmq.REQ)
         self._req.setsockopt(zmq.LINGER, 0)
+        self._secure(self._req)
         self._req.connect(self.control_endpoint)
 
     def _request(self, body_type, build_body, check=True):
@@ -347,6 +363,7 @@ class Client:
         if conflate:
             sub.setsockopt(zmq.CONFLATE, 1)
         sub.setsockopt(zmq.SUBSCRIBE, b"")
+        self._secure(sub)
         sub.connect(self.frames_endpoint)
         try:
             seen = 0

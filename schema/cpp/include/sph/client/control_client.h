@@ -5,10 +5,12 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <zmq.hpp>
 
+#include "sph/client/curve_keys.h"
 #include "sph/protocol/request_codec.h"
 #include "sph/wire/control_reply_generated.h"
 
@@ -27,8 +29,10 @@ struct Reply {
 
 class ControlClient {
  public:
+  // curve: the server's public key and ours (nullopt: no CURVE, as on the loopback).
   ControlClient(zmq::context_t& context, std::string endpoint,
-                std::chrono::milliseconds timeout = std::chrono::milliseconds(3000));
+                std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
+                std::optional<ClientKeys> curve = std::nullopt);
 
   // Request ids are the caller's to choose; next_id() hands out increasing ones.
   uint64_t next_id() { return ++last_id_; }
@@ -42,14 +46,16 @@ class ControlClient {
   zmq::context_t& context_;
   std::string endpoint_;
   std::chrono::milliseconds timeout_;
+  std::optional<ClientKeys> curve_;
   zmq::socket_t socket_;
   uint64_t last_id_ = 0;
 };
 
 // A SUB socket on endpoint subscribed to everything. conflate keeps only the newest message
-// (what a viewer wants); tests that count messages leave it off.
+// (what a viewer wants); tests that count messages leave it off. curve: as for ControlClient.
 zmq::socket_t make_subscriber(zmq::context_t& context, const std::string& endpoint,
-                              bool conflate = false, int receive_hwm = 1000);
+                              bool conflate = false, int receive_hwm = 1000,
+                              const ClientKeys* curve = nullptr);
 
 // Receives one message within timeout into out; false on timeout.
 bool receive(zmq::socket_t& socket, protocol::Bytes& out, std::chrono::milliseconds timeout);
