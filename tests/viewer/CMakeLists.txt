@@ -14,12 +14,18 @@ if(TARGET sphctl)
   set(SPH_VIEWER_SPHCTL --sphctl $<TARGET_FILE:sphctl>)
 endif()
 
+set(SPH_VIEWER_KEYGEN "")
+if(TARGET sph-keygen)
+  list(APPEND SPH_VIEWER_CASES curve)
+  set(SPH_VIEWER_KEYGEN --keygen $<TARGET_FILE:sph-keygen>)
+endif()
+
 foreach(case ${SPH_VIEWER_CASES})
   add_test(NAME viewer.${case}
            COMMAND ${SPH_XVFB_RUN} -a -s "-screen 0 1280x720x24"
                    ${SPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py
                    --viewer $<TARGET_FILE:sph-viewer> --server $<TARGET_FILE:sph-server>
-                   ${SPH_VIEWER_SPHCTL} --out ${CMAKE_CURRENT_BINARY_DIR}/out ${case})
+                   ${SPH_VIEWER_SPHCTL} ${SPH_VIEWER_KEYGEN} --out ${CMAKE_CURRENT_BINARY_DIR}/out ${case})
   set_tests_properties(viewer.${case} PROPERTIES
                        LABELS viewer TIMEOUT 120
                        ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1"

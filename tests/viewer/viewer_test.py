@@ -10,6 +10,7 @@ usage: viewer_test.py --viewer BIN --server BIN [--sphctl BIN] --out DIR CASE
 import argparse
 import json
 import os
+import shutil
 import signal
 import socket
 import struct
@@ -377,6 +378,41 @@ def case_bad_frames(env):
               f"({wrong_version} wrong version)")
 
 
+def case_curve(env):
+    """CURVE (docs/security.md): a viewer with a listed key renders; one with a key not on the
+    allow-list gets no frame; a loose secret key file is refused by name before any window."""
+    keys = os.path.join(env.out, "keys")
+    shutil.rmtree(keys, ignore_errors=True)
+    os.makedirs(os.path.join(keys, "clients"))
+    for name in ("server", "viewer", "mallory"):
+        subprocess.run([env.args.keygen, os.path.join(keys, name)], check=True,
+                       stdout=subprocess.DEVNULL)
+    shutil.copy(os.path.join(keys, "viewer.key"), os.path.join(keys, "clients"))
+
+    def key_args(who):
+        return ["--server-key", os.path.join(keys, "server.key"),
+                "--client-key", os.path.join(keys, who + ".key_secret")]
+
+    with Processes(env.out) as procs:
+        env.start_server(procs, extra=["--curve-secret", os.path.join(keys, "server.key_secret"),
+                                       "--curve-clients", os.path.join(keys, "clients")])
+        png = env.png("curve.png")
+        v = env.start_viewer(procs, "viewer", png, frames=5, extra=key_args("viewer"))
+        check(wait_exit(v, 60, "viewer") == 0, f"viewer with a listed key failed:\n{log_text(v)}")
+        assert_rendered(png, 640, 360)
+        refused = env.png("refused.png")
+        m = env.start_viewer(procs, "mallory", refused, frames=1, extra=key_args("mallory"),
+                             timeout_ms=3000)
+        check(wait_exit(m, 30, "viewer") != 0, "a viewer whose key is not listed got frames")
+        check(not os.path.exists(refused), "a viewer whose key is not listed wrote a screenshot")
+        loose = os.path.join(keys, "mallory.key_secret")
+        os.chmod(loose, 0o644)
+        lv = env.start_viewer(procs, "loose", refused, extra=key_args("mallory"))
+        check(wait_exit(lv, 30, "viewer") == 2, f"loose key not refused:\n{log_text(lv)}")
+        check(f"'{loose}': secret key file is open to group or others" in log_text(lv),
+              f"refusal does not name the file:\n{log_text(lv)}")
+
+
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
 
 
@@ -385,6 +421,7 @@ def main():
     ap.add_argument("--viewer", required=True)
     ap.add_argument("--server", required=True)
     ap.add_argument("--sphctl")
+    ap.add_argument("--keygen")
     ap.add_argument("--out", required=True)
     ap.add_argument("case", choices=sorted(CASES))
     args = ap.parse_args()

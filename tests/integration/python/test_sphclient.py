@@ -2,14 +2,17 @@
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import unittest
 
 import numpy as np
 
-from sphclient import Client, ParamError, ServerError, Timeout
+from sphclient import (Client, KeyFileError, LoosePermissionsError, ParamError, ServerError,
+                       Timeout)
 
 SERVER = os.environ["SPH_SERVER_EXE"]
 EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools", "python",
@@ -116,6 +119,68 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(out.returncode, 0, out.stderr)
         self.assertIn("rejected: OUT_OF_RANGE", out.stdout)
         self.assertIn("last frame", out.stdout)
+
+
+class CurveTest(unittest.TestCase):
+    """CURVE (docs/security.md): keys from sph-keygen, a server with an allow-list of one."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="sph-curve-py-")
+        os.mkdir(cls.path("clients"))
+        for name in ("server", "alice", "mallory"):
+            subprocess.run([os.environ["SPH_KEYGEN_EXE"], cls.path(name)], check=True,
+                           stdout=subprocess.DEVNULL)
+        shutil.copy(cls.path("alice.key"), cls.path("clients"))
+        cls.server = ServerProcess("--curve-secret", cls.path("server.key_secret"),
+                                   "--curve-clients", cls.path("clients"))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.stop()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    @classmethod
+    def path(cls, name):
+        return os.path.join(cls.dir, name)
+
+    def client(self, who, timeout_ms=5000, server="server"):
+        return Client(control=self.server.control, frames=self.server.frames,
+                      events=self.server.events, timeout_ms=timeout_ms,
+                      server_key=self.path(server + ".key"),
+                      client_key=self.path(who + ".key_secret"))
+
+    def test_listed_client_gets_replies_and_frames(self):
+        with self.client("alice") as c:
+            self.assertEqual(c.hello()["scene"], "tiny")
+            frame = next(c.frames(count=1, timeout_ms=5000))
+            self.assertGreater(len(frame.positions), 0)
+
+    def test_unlisted_wrong_server_key_and_no_keys_get_nothing(self):
+        refused = [self.client("mallory", timeout_ms=1500),
+                   self.client("alice", timeout_ms=1500, server="mallory"),
+                   Client(control=self.server.control, frames=self.server.frames,
+                          timeout_ms=1500)]
+        for c in refused:
+            with c:
+                with self.assertRaises(Timeout):
+                    c.hello()
+                with self.assertRaises(Timeout):
+                    next(c.frames(count=1, timeout_ms=1500))
+
+    def test_loose_or_missing_key_files_are_refused_by_name(self):
+        loose = self.path("loose.key_secret")
+        shutil.copy(self.path("mallory.key_secret"), loose)
+        os.chmod(loose, 0o640)
+        with self.assertRaises(LoosePermissionsError) as e:
+            Client(server_key=self.path("server.key"), client_key=loose)
+        self.assertEqual(e.exception.path, loose)
+        self.assertIn("mode 0640", str(e.exception))
+        with self.assertRaises(KeyFileError) as e:
+            Client(server_key=self.path("nope.key"), client_key=self.path("alice.key_secret"))
+        self.assertEqual(e.exception.path, self.path("nope.key"))
+        with self.assertRaises(ValueError):
+            Client(server_key=self.path("server.key"))
 
 
 if __name__ == "__main__":
