@@ -187,6 +187,9 @@ class Client:
             self._req.close(linger=0)
         self._req = self._ctx.socket(zmq.REQ)
         self._req.setsockopt(zmq.LINGER, 0)
+        # A REQ socket without a connection blocks in send (e.g. between the retries of a
+        # refused CURVE handshake): bound that wait too.
+        self._req.setsockopt(zmq.SNDTIMEO, self.timeout_ms)
         self._secure(self._req)
         self._req.connect(self.control_endpoint)
 
@@ -199,7 +202,12 @@ class Client:
         ControlRequest.AddBodyType(b, body_type)
         ControlRequest.AddBody(b, body)
         b.Finish(ControlRequest.End(b), file_identifier=b"SPHQ")
-        self._req.send(bytes(b.Output()))
+        try:
+            self._req.send(bytes(b.Output()))
+        except zmq.Again:
+            self._open()
+            raise Timeout("could not send to %s within %d ms" % (self.control_endpoint,
+                                                                 self.timeout_ms)) from None
         if not self._req.poll(self.timeout_ms):
             self._open()  # Lazy Pirate: a REQ socket without its reply is stuck; start over
             raise Timeout("no reply from %s within %d ms" % (self.control_endpoint,
