@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return sph::runtime::exit_for_parse_error(app, e, "sph-keygen");
   }
+  if (!zmq_has("curve")) {
+    std::fprintf(stderr, "sph-keygen: error: this libzmq was built without CURVE\n");
+    return sph::runtime::kExitUsage;
+  }
   for (const std::string& base : bases) {
     const sph::client::KeyPair pair = sph::client::generate_key_pair();
     if (auto error = sph::client::write_certificates(base, pair)) {
