@@ -17,12 +17,12 @@ RUN apt-get update -qq \
 COPY --from=build /build/server/app/sph-server /build/tools/sphctl/sphctl /usr/local/bin/
 COPY scenes /opt/sph/scenes
 ENV SPH_SCENE_DIR=/opt/sph/scenes
-# libgomp's default spin-waiting starves the other threads on a shared, busy host.
-ENV OMP_WAIT_POLICY=passive
 USER sph
 EXPOSE 5555 5556 5557
 # 0.0.0.0 inside the container only, by explicit flags; publish the ports on the host's
-# loopback (see compose.yaml) unless you mean to expose them.
-ENTRYPOINT ["sph-server", "--frames", "tcp://0.0.0.0:5555", "--events", "tcp://0.0.0.0:5556", \
+# loopback (see compose.yaml) unless you mean to expose them. --insecure: the container's
+# network is not the loopback, so without CURVE keys (docs/security.md) the server would refuse
+# to bind it; with them, replace --insecure by --curve-secret and --curve-clients.
+ENTRYPOINT ["sph-server", "--insecure", "--frames", "tcp://0.0.0.0:5555", "--events", "tcp://0.0.0.0:5556", \
             "--control", "tcp://0.0.0.0:5557"]
 CMD ["--scene", "dam_break"]

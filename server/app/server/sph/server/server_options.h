@@ -36,6 +36,11 @@ struct ServerOptions {
   std::string checkpoint_path;
   double checkpoint_every_s = 0;
   std::string restore_path;
+  // CURVE (docs/security.md): the server's NAME.key_secret and a directory of client NAME.key
+  // files; empty: no CURVE, allowed only on loopback endpoints unless insecure is set.
+  std::string curve_secret;
+  std::string curve_clients;
+  bool insecure = false;  // bind non-loopback endpoints without CURVE (a warning is logged)
 };
 
 }  // namespace sph::server
