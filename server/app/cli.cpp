@@ -80,6 +80,9 @@ std::variant<ServerOptions, int> parse_command_line(int argc, char** argv) {
   app.add_option("--set", o.param_overrides,
                  "NAME=VALUE over the scene's parameters (repeatable; see sphctl params)");
   app.add_option("--restore", o.restore_path, "Continue from a checkpoint file instead of a scene");
+  app.add_option("--data-dir", o.data_dir,
+                 "Folder for the Checkpoint and Restore requests' NAME.ckpt files")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--checkpoint", o.checkpoint_path,
                  "Write a checkpoint to FILE when the server stops (atomically)");
   app.add_option("--checkpoint-every", o.checkpoint_every_s,

@@ -94,5 +94,59 @@ TEST(CheckpointRestart, BrokenFilesAreRefusedInOneLine) {
       << out;
 }
 
+// Over the protocol a client names a checkpoint in the server's --data-dir, never a path.
+TEST(CheckpointRestart, RequestsNameFilesInTheDataDirOnly) {
+  const auto dir = std::filesystem::temp_directory_path() / "sph_it_data_dir";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  ServerProcess server(tiny_args({"--paused", "--data-dir", dir.string()}));
+  ASSERT_TRUE(server.ok()) << server.output();
+  Session s(server.endpoints());
+  auto step = [&](uint32_t n) {
+    return s.code_of([&](uint64_t id) { return protocol::encode_step(id, n); });
+  };
+  ASSERT_EQ(step(10), wire::ErrorCode_OK);
+  EXPECT_EQ(s.code_of([](uint64_t id) { return protocol::encode_checkpoint(id, "at10"); }),
+            wire::ErrorCode_OK);
+  EXPECT_TRUE(std::filesystem::exists(dir / "at10.ckpt"));
+  ASSERT_EQ(step(5), wire::ErrorCode_OK);
+  EXPECT_EQ(s.code_of([](uint64_t id) { return protocol::encode_restore(id, "at10"); }),
+            wire::ErrorCode_OK);
+  EXPECT_EQ(s.last.get()->applied_step(), 10u);
+  const auto* st = s.status();
+  ASSERT_NE(st, nullptr);
+  EXPECT_EQ(st->step(), 10u);
+
+  for (const char* bad : {"../escape", "/etc/passwd", "a/b", "", ".hidden", "sp ace"}) {
+    EXPECT_EQ(s.code_of([&](uint64_t id) { return protocol::encode_checkpoint(id, bad); }),
+              wire::ErrorCode_INVALID_VALUE)
+        << bad;
+    EXPECT_EQ(s.code_of([&](uint64_t id) { return protocol::encode_restore(id, bad); }),
+              wire::ErrorCode_INVALID_VALUE)
+        << bad;
+  }
+  // A damaged file is refused, and the simulation runs on as it was.
+  std::ofstream(dir / "broken.ckpt") << "SPHCKPT";
+  EXPECT_EQ(s.code_of([](uint64_t id) { return protocol::encode_restore(id, "broken"); }),
+            wire::ErrorCode_SCENE_ERROR);
+  EXPECT_NE(std::string(s.last.get()->message()->c_str()).find("broken.ckpt"), std::string::npos);
+  EXPECT_EQ(s.code_of([](uint64_t id) { return protocol::encode_restore(id, "missing"); }),
+            wire::ErrorCode_SCENE_ERROR);
+  ASSERT_EQ(step(2), wire::ErrorCode_OK);
+  st = s.status();
+  ASSERT_NE(st, nullptr);
+  EXPECT_EQ(st->step(), 12u);
+  std::filesystem::remove_all(dir);
+
+  // Without --data-dir the server keeps no files.
+  ServerProcess plain(tiny_args({"--paused"}));
+  ASSERT_TRUE(plain.ok());
+  Session p(plain.endpoints());
+  EXPECT_EQ(p.code_of([](uint64_t id) { return protocol::encode_checkpoint(id, "x"); }),
+            wire::ErrorCode_INVALID_STATE);
+  EXPECT_EQ(p.code_of([](uint64_t id) { return protocol::encode_restore(id, "x"); }),
+            wire::ErrorCode_INVALID_STATE);
+}
+
 }  // namespace
 }  // namespace sph::test

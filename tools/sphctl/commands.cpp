@@ -238,6 +238,14 @@ int cmd_load(const GlobalOptions& g, const std::string& scene) {
   return ex.code;
 }
 
+int cmd_checkpoint(const GlobalOptions& g, const std::string& name, bool restore) {
+  const Exchange ex = send_request(g, [&](uint64_t id) {
+    return restore ? protocol::encode_restore(id, name) : protocol::encode_checkpoint(id, name);
+  });
+  if (ex.code == kExitOk && !g.json) std::printf("%s\n", str(ex.get()->message()).c_str());
+  return ex.code;
+}
+
 int cmd_scenes(const GlobalOptions& g) {
   const Exchange ex = send_request(g, protocol::encode_list_scenes);
   if (ex.code != kExitOk || g.json) return ex.code;

@@ -37,6 +37,8 @@ int cmd_step(const GlobalOptions& g, unsigned count);
 int cmd_reset(const GlobalOptions& g);
 int cmd_load(const GlobalOptions& g, const std::string& scene);
 int cmd_scenes(const GlobalOptions& g);
+// checkpoint NAME, or (restore) restore NAME: the server's --data-dir, by name.
+int cmd_checkpoint(const GlobalOptions& g, const std::string& name, bool restore);
 int cmd_status(const GlobalOptions& g);
 int cmd_color(const GlobalOptions& g, const std::string& field);
 int cmd_watch(const GlobalOptions& g, const WatchOptions& w);

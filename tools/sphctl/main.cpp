@@ -76,6 +76,15 @@ int main(int argc, char** argv) {
   load->add_option("SCENE", scene, "Scene name or file")->required();
   load->callback([&] { rc = cmd_load(g, scene); });
   app.add_subcommand("scenes", "Scenes the server can load")->callback([&] { rc = cmd_scenes(g); });
+  std::string checkpoint_name;
+  auto* checkpoint =
+      app.add_subcommand("checkpoint", "Write checkpoint NAME in the server's --data-dir now");
+  checkpoint->add_option("NAME", checkpoint_name, "Checkpoint name (no path)")->required();
+  checkpoint->callback([&] { rc = cmd_checkpoint(g, checkpoint_name, false); });
+  auto* restore =
+      app.add_subcommand("restore", "Continue from checkpoint NAME in the server's --data-dir");
+  restore->add_option("NAME", checkpoint_name, "Checkpoint name (no path)")->required();
+  restore->callback([&] { rc = cmd_checkpoint(g, checkpoint_name, true); });
   app.add_subcommand("status", "Run state, step, time and stats")->callback([&] {
     rc = cmd_status(g);
   });

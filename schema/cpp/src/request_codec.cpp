@@ -83,6 +83,18 @@ Bytes encode_load_scene_name(uint64_t request_id, std::string_view name) {
   return finish(fbb, request_id, wire::Request_LoadScene, wire::CreateLoadScene(fbb, n));
 }
 
+Bytes encode_checkpoint(uint64_t request_id, std::string_view name) {
+  flatbuffers::FlatBufferBuilder fbb(128);
+  const auto n = fbb.CreateString(name);
+  return finish(fbb, request_id, wire::Request_Checkpoint, wire::CreateCheckpoint(fbb, n));
+}
+
+Bytes encode_restore(uint64_t request_id, std::string_view name) {
+  flatbuffers::FlatBufferBuilder fbb(128);
+  const auto n = fbb.CreateString(name);
+  return finish(fbb, request_id, wire::Request_Restore, wire::CreateRestore(fbb, n));
+}
+
 Bytes encode_load_scene_json(uint64_t request_id, std::string_view json) {
   flatbuffers::FlatBufferBuilder fbb(json.size() + 128);
   const auto j = fbb.CreateString(json);

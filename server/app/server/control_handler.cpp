@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <exception>
+#include <filesystem>
 
+#include "sph/checkpoint_file.h"
 #include "sph/codec/error_codec.h"
 #include "sph/codec/param_codec.h"
 #include "sph/protocol/limits.h"
@@ -105,6 +107,12 @@ void ControlHandler::handle(const InboundRequest& in) {
         break;
       case wire::Request_SetColorField:
         out = set_color_field(*req->body_as_SetColorField(), head);
+        break;
+      case wire::Request_Checkpoint:
+        out = checkpoint(*req->body_as_Checkpoint(), head);
+        break;
+      case wire::Request_Restore:
+        out = restore(*req->body_as_Restore(), head, in.envelope);
         break;
       default:
         out = status_reply(head, make_error(wire::ErrorCode_MALFORMED, "unknown request type"));
@@ -347,6 +355,82 @@ Bytes ControlHandler::load_scene(const wire::LoadScene& req, ReplyHead head, con
   emit_event(events_.scene_loaded(state_.scene_name, count));
   emit_event(events_.params_changed(state_.sim->params(), head.request_id, client_name(env), true));
   return status_reply(head, {wire::ErrorCode_OK, "loaded scene '" + state_.scene_name + "'", {}});
+}
+
+namespace {
+
+// A remote client names a checkpoint, never a path: letters, digits, '_', '-' and '.', not
+// starting with '.', at most 64 bytes. Returns why not, or "".
+std::string checkpoint_name_problem(const flatbuffers::String* name) {
+  if (name == nullptr || name->size() == 0) return "a checkpoint needs a name";
+  if (name->size() > 64) return "a checkpoint name has at most 64 bytes";
+  const std::string_view n = name->string_view();
+  if (n.front() == '.') return "a checkpoint name may not start with '.'";
+  for (char c : n) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    if (!ok) return "a checkpoint name is letters, digits, '_', '-' and '.' only (no path)";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string ControlHandler::checkpoint_path(const flatbuffers::String* name,
+                                            protocol::WireError& error) const {
+  if (options_.data_dir.empty()) {
+    error = make_error(wire::ErrorCode_INVALID_STATE,
+                       "this server keeps no files: start it with --data-dir DIR");
+    return "";
+  }
+  if (const std::string why = checkpoint_name_problem(name); !why.empty()) {
+    error = make_error(wire::ErrorCode_INVALID_VALUE, why, "name");
+    return "";
+  }
+  return (std::filesystem::path(options_.data_dir) / (name->str() + ".ckpt")).string();
+}
+
+Bytes ControlHandler::checkpoint(const wire::Checkpoint& req, ReplyHead head) {
+  protocol::WireError error;
+  const std::string path = checkpoint_path(req.name(), error);
+  if (path.empty()) return status_reply(head, error);
+  if (auto s = write_checkpoint(path, state_.sim->checkpoint()); !s) {
+    return status_reply(head, codec::to_wire(s.error()));
+  }
+  log_.info("checkpoint " + path + " written at step " + std::to_string(head.applied_step));
+  return status_reply(head, {wire::ErrorCode_OK,
+                             "checkpoint '" + req.name()->str() + "' written at step " +
+                                 std::to_string(head.applied_step),
+                             {}});
+}
+
+Bytes ControlHandler::restore(const wire::Restore& req, ReplyHead head, const Envelope& env) {
+  protocol::WireError error;
+  const std::string path = checkpoint_path(req.name(), error);
+  if (path.empty()) return status_reply(head, error);
+  auto read = read_checkpoint(path);
+  if (!read) return status_reply(head, codec::to_wire(read.error()));
+  auto sim = Simulation::restore(read.value(), options_.threads);
+  if (!sim) return status_reply(head, codec::to_wire(sim.error()));
+
+  // Only now, with the restored simulation built, does anything change.
+  if (state_.run_state == wire::RunState_Stepping) {
+    finish_stepping(wire::ErrorCode_OK, "interrupted by Restore");
+    set_run_state(wire::RunState_Paused);
+  }
+  state_.sim = std::move(sim.value());
+  const std::string& name = read.value().scene.name;
+  state_.scene_name = protocol::is_printable_utf8(name) ? name : protocol::escape_unprintable(name);
+  state_.repace = true;
+  head.applied_step = state_.sim->step_count();
+  const auto count = static_cast<uint32_t>(state_.sim->particles().size());
+  log_.info("restored checkpoint " + path + " at step " + std::to_string(head.applied_step));
+  emit_event(events_.scene_loaded(state_.scene_name, count));
+  emit_event(events_.params_changed(state_.sim->params(), head.request_id, client_name(env), true));
+  return status_reply(head, {wire::ErrorCode_OK,
+                             "restored checkpoint '" + req.name()->str() + "' at step " +
+                                 std::to_string(head.applied_step),
+                             {}});
 }
 
 Bytes ControlHandler::list_scenes(ReplyHead head) {

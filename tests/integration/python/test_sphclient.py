@@ -5,6 +5,7 @@ import re
 import shutil
 import signal
 import subprocess
+import tempfile
 import sys
 import tempfile
 import unittest
@@ -91,6 +92,21 @@ class ClientTest(unittest.TestCase):
             with self.assertRaises(ServerError) as e:
                 c.load("no_such_scene")
             self.assertEqual(e.exception.name, "SCENE_ERROR")
+
+    def test_checkpoint_and_restore_by_name(self):
+        with tempfile.TemporaryDirectory() as d:
+            server = ServerProcess("--paused", "--data-dir", d)
+            self.addCleanup(server.stop)
+            with Client(control=server.control, frames=server.frames, events=server.events,
+                        timeout_ms=5000) as c:
+                c.step(7)
+                self.assertIn("written at step 7", c.checkpoint("seven"))
+                c.step(3)
+                self.assertIn("at step 7", c.restore("seven"))
+                self.assertEqual(c.status()["step"], 7)
+                with self.assertRaises(ServerError) as e:
+                    c.restore("../seven")
+                self.assertEqual(e.exception.name, "INVALID_VALUE")
 
     def test_pause_step_reset_and_frames(self):
         with self.client() as c:

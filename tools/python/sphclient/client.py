@@ -15,7 +15,8 @@ try:
                           LoadScene, ParamDeclsReply, ParamsReply, ParamType, ParamValue,
                           ProtocolMajor, ProtocolMinor, ReplyBody, Request, ScenesReply,
                           SetColorField, SetParams, StatusReply, Step, Vec3d)
-    from sph.wire import (ListParams, ListScenes, GetStatus, Pause, Resume, Reset)
+    from sph.wire import (Checkpoint, ListParams, ListScenes, GetStatus, Pause, Resume, Reset,
+                          Restore)
 except ImportError as e:  # pragma: no cover
     raise ImportError("sph.wire not found: add <build>/python (flatc's output) to PYTHONPATH") from e
 
@@ -336,6 +337,22 @@ class Client:
                 LoadScene.AddJson(b, j)
             return LoadScene.End(b)
         return _str(self._request(Request.Request.LoadScene, build).Message())
+
+    def checkpoint(self, name):
+        """Writes checkpoint `name` (no path) in the server's --data-dir; returns the message."""
+        return self._named(Request.Request.Checkpoint, Checkpoint, name)
+
+    def restore(self, name):
+        """Continues from checkpoint `name` in the server's --data-dir; returns the message."""
+        return self._named(Request.Request.Restore, Restore, name)
+
+    def _named(self, kind, table, name):
+        def build(b):
+            n = b.CreateString(name)
+            table.Start(b)
+            table.AddName(b, n)
+            return table.End(b)
+        return _str(self._request(kind, build).Message())
 
     def scenes(self):
         r = self._request(Request.Request.ListScenes, self._empty(ListScenes))

@@ -24,6 +24,9 @@ Bytes encode_resume(uint64_t request_id);
 Bytes encode_step(uint64_t request_id, uint32_t count);
 Bytes encode_reset(uint64_t request_id);
 Bytes encode_load_scene_name(uint64_t request_id, std::string_view name);
+// A checkpoint in the server's --data-dir, by name (no path).
+Bytes encode_checkpoint(uint64_t request_id, std::string_view name);
+Bytes encode_restore(uint64_t request_id, std::string_view name);
 Bytes encode_load_scene_json(uint64_t request_id, std::string_view json);
 Bytes encode_list_scenes(uint64_t request_id);
 Bytes encode_get_status(uint64_t request_id);

@@ -44,6 +44,10 @@ class ControlHandler {
   protocol::Bytes load_scene(const wire::LoadScene& req, protocol::ReplyHead head,
                              const Envelope& env);
   protocol::Bytes list_scenes(protocol::ReplyHead head);
+  // The file of a Checkpoint/Restore name in --data-dir, or "" with the error to answer.
+  std::string checkpoint_path(const flatbuffers::String* name, protocol::WireError& error) const;
+  protocol::Bytes checkpoint(const wire::Checkpoint& req, protocol::ReplyHead head);
+  protocol::Bytes restore(const wire::Restore& req, protocol::ReplyHead head, const Envelope& env);
   protocol::Bytes get_status(protocol::ReplyHead head);
   protocol::Bytes set_color_field(const wire::SetColorField& req, protocol::ReplyHead head);
 

@@ -36,6 +36,8 @@ struct ServerOptions {
   std::string checkpoint_path;
   double checkpoint_every_s = 0;
   std::string restore_path;
+  // Checkpoint/Restore requests read and write NAME.ckpt here; empty: they are refused.
+  std::string data_dir;
   // CURVE (docs/security.md): the server's NAME.key_secret and a directory of client NAME.key
   // files; empty: no CURVE, allowed only on loopback endpoints unless insecure is set.
   std::string curve_secret;
