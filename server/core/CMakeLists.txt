@@ -10,6 +10,7 @@ add_library(sph_core STATIC
   src/solver_muller2003.cpp
   src/boundary_akinci2012.cpp
   src/boundary_pressure_adami2012.cpp
+  src/fluid_neighbor_list.cpp
   src/surface_tension_akinci2013.cpp
   src/solver_wcsph_becker2007.cpp
   src/solver_dfsph_bender2015.cpp

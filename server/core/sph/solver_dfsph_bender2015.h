@@ -42,6 +42,7 @@ namespace sph {
 namespace detail {
 struct PassScratch;
 class WallPressure;
+class FluidNeighborList;
 }  // namespace detail
 
 class SolverDfsphBender2015 final : public Solver {
@@ -79,6 +80,7 @@ class SolverDfsphBender2015 final : public Solver {
   double dt_prev_ = 0;               // dt of the last step [s]
   std::unique_ptr<detail::PassScratch> scratch_;
   std::unique_ptr<detail::WallPressure> wall_pressure_;
+  std::unique_ptr<detail::FluidNeighborList> lists_;  // fluid neighbours, built once a step
   SurfaceTensionAkinci2013 surface_tension_;
 };
 

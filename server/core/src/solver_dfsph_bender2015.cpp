@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "boundary_pressure_adami2012.h"
+#include "fluid_neighbor_list.h"
 #include "fluid_pass.h"
 #include "loop_schedule.h"
 #include "sph/kernel_cubic_monaghan1992.h"
@@ -22,7 +23,9 @@ constexpr float kMinNeighborsForDivergence = 20.0f;
 }  // namespace
 
 SolverDfsphBender2015::SolverDfsphBender2015()
-    : scratch_(new detail::PassScratch), wall_pressure_(new detail::WallPressure) {}
+    : scratch_(new detail::PassScratch),
+      wall_pressure_(new detail::WallPressure),
+      lists_(new detail::FluidNeighborList) {}
 SolverDfsphBender2015::~SolverDfsphBender2015() = default;
 
 #define SPH_DFSPH_ARRAYS                                                                           \
@@ -39,8 +42,8 @@ void SolverDfsphBender2015::resize(size_t n) {
 }
 
 size_t SolverDfsphBender2015::memory_bytes() const {
-  size_t b =
-      scratch_->memory_bytes() + wall_pressure_->memory_bytes() + surface_tension_.memory_bytes();
+  size_t b = scratch_->memory_bytes() + wall_pressure_->memory_bytes() + lists_->memory_bytes() +
+             surface_tension_.memory_bytes();
   for (auto* a : {SPH_DFSPH_ARRAYS, &k_by_id_, &kvdt_by_id_, &wall_k_, &wall_dk_}) {
     b += a->capacity() * sizeof(float);
   }
@@ -51,12 +54,9 @@ size_t SolverDfsphBender2015::memory_bytes() const {
 int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, bool density, float dt,
                                  int min_iter, double target, double& residual) {
   detail::PassScratch& ps = *scratch_;
+  const detail::FluidNeighborList& nl = *lists_;
   const size_t n = s.size();
   const long count = static_cast<long>(n);
-  const CubicKernel k(ctx.params.smoothing_length());
-  const float h2 = k.h2;
-  const float vol0 = static_cast<float>(ctx.params.particle_spacing * ctx.params.particle_spacing *
-                                        ctx.params.particle_spacing);  // V = m / rho0
   std::vector<float>& kk = density ? k_ : kv_;
   // Residual -> pressure increment: 2017 eq. (12) k_i = (rho*_i/rho0 - 1) alpha_i / dt^2 for
   // density, eq. (15) k^v_i = (D rho_i/Dt / rho0) alpha_i / dt for the divergence.
@@ -87,33 +87,33 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
   const auto apply = [&](const std::vector<float>& total) {
     if (walls) wall_pressure_->update_with_weights(ctx, total.data(), hydro, wall_k_, wall_dk_);
     const float* wall_q = wall_dk_.data();
-    detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), dk_.data()},
-                           [&](long i, const Neighborhood& nb) {
-                             const float* x = nb.field(0);
-                             const float* y = nb.field(1);
-                             const float* z = nb.field(2);
-                             const float* dk = nb.field(3);
-                             const size_t m = nb.padded();
-                             const float xi = s.x[i], yi = s.y[i], zi = s.z[i], dki = dk_[i];
-                             float ax = 0, ay = 0, az = 0;
-#pragma omp simd reduction(+ : ax, ay, az)
-                             for (size_t j = 0; j < m; ++j) {
-                               const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-                               const float r2 = dx * dx + dy * dy + dz * dz;
-                               const bool near = r2 < h2;
-                               const float f = vol0 * (dki + dk[j]) * k.grad_factor(std::sqrt(r2));
-                               ax += near ? f * dx : 0.0f;
-                               ay += near ? f * dy : 0.0f;
-                               az += near ? f * dz : 0.0f;
-                             }
-                             const detail::Gradient wall =
-                                 walls
-                                     ? wall_pressure_->wall_gradient(static_cast<size_t>(i), wall_q)
-                                     : detail::Gradient{};
-                             s.vx[i] -= dt * (ax + dki * gbx_[i] + wall.x);
-                             s.vy[i] -= dt * (ay + dki * gby_[i] + wall.y);
-                             s.vz[i] -= dt * (az + dki * gbz_[i] + wall.z);
-                           });
+    const float* dkp = dk_.data();
+    float* vx = s.vx.data();
+    float* vy = s.vy.data();
+    float* vz = s.vz.data();
+    constexpr int kLanes = detail::NeighborBlock::kLanes;
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
+    for (long i = 0; i < count; ++i) {
+      const detail::NeighborBlock* b = nl.blocks(static_cast<size_t>(i));
+      const uint32_t nb = nl.block_count(static_cast<size_t>(i));
+      const float dki = dkp[i];
+      float ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+      for (uint32_t u = 0; u < nb; ++u) {
+#pragma omp simd
+        for (int l = 0; l < kLanes; ++l) {
+          const float f = dki + dkp[b[u].j[l]];
+          ax[l] += f * b[u].gx[l];
+          ay[l] += f * b[u].gy[l];
+          az[l] += f * b[u].gz[l];
+        }
+      }
+      const detail::Gradient wall =
+          walls ? wall_pressure_->wall_gradient(static_cast<size_t>(i), wall_q)
+                : detail::Gradient{};
+      vx[i] -= dt * (detail::lane_sum(ax) + dki * gbx_[i] + wall.x);
+      vy[i] -= dt * (detail::lane_sum(ay) + dki * gby_[i] + wall.y);
+      vz[i] -= dt * (detail::lane_sum(az) + dki * gbz_[i] + wall.z);
+    }
   };
 
   // kk starts as step() left it: zero, or the warm start, which is applied first.
@@ -127,38 +127,37 @@ int SolverDfsphBender2015::solve(const SolverContext& ctx, ParticleState& s, boo
     // Residual: 2017 eq. (9) predicted density rho*_i/rho0 = rho_i/rho0 + dt sum_j V_j
     // (v_i - v_j) . grad W_ij + dt v_i . sum_b V_b grad W_ib; eq. (14) its rate for the
     // divergence. Only compression is corrected; k stays >= 0.
-    detail::for_each_fluid(
-        ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data()},
-        [&](long i, const Neighborhood& nb) {
-          const float* x = nb.field(0);
-          const float* y = nb.field(1);
-          const float* z = nb.field(2);
-          const float* vx = nb.field(3);
-          const float* vy = nb.field(4);
-          const float* vz = nb.field(5);
-          const size_t m = nb.padded();
-          const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-          const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
-          float div = 0;
-#pragma omp simd reduction(+ : div)
-          for (size_t j = 0; j < m; ++j) {
-            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-            const float r2 = dx * dx + dy * dy + dz * dz;
-            const float g = k.grad_factor(std::sqrt(r2));
-            const float c = g * ((vxi - vx[j]) * dx + (vyi - vy[j]) * dy + (vzi - vz[j]) * dz);
-            div += r2 < h2 ? c : 0.0f;
+    {
+      const float* vx = s.vx.data();
+      const float* vy = s.vy.data();
+      const float* vz = s.vz.data();
+      constexpr int kLanes = detail::NeighborBlock::kLanes;
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
+      for (long i = 0; i < count; ++i) {
+        const detail::NeighborBlock* b = nl.blocks(static_cast<size_t>(i));
+        const uint32_t nb = nl.block_count(static_cast<size_t>(i));
+        const float vxi = vx[i], vyi = vy[i], vzi = vz[i];
+        float acc[kLanes] = {};
+        for (uint32_t u = 0; u < nb; ++u) {
+#pragma omp simd
+          for (int l = 0; l < kLanes; ++l) {
+            const uint32_t j = b[u].j[l];
+            acc[l] += (vxi - vx[j]) * b[u].gx[l] + (vyi - vy[j]) * b[u].gy[l] +
+                      (vzi - vz[j]) * b[u].gz[l];
           }
-          div = vol0 * div + vxi * gbx_[i] + vyi * gby_[i] + vzi * gbz_[i];
-          float e;
-          if (density) {
-            e = rho_hat_[i] + dt * div - 1.0f;
-          } else {
-            e = support_[i] < kMinNeighborsForDivergence ? 0.0f : div;
-          }
-          e = std::max(e, 0.0f);
-          dk_[i] = omega * e * alpha_[i] * gain;
-          err_[i] = density ? e : e * dt;
-        });
+        }
+        const float div = detail::lane_sum(acc) + vxi * gbx_[i] + vyi * gby_[i] + vzi * gbz_[i];
+        float e;
+        if (density) {
+          e = rho_hat_[i] + dt * div - 1.0f;
+        } else {
+          e = support_[i] < kMinNeighborsForDivergence ? 0.0f : div;
+        }
+        e = std::max(e, 0.0f);
+        dk_[i] = omega * e * alpha_[i] * gain;
+        err_[i] = density ? e : e * dt;
+      }
+    }
     residual = detail::fixed_block_sum(err_.data(), n, ctx.threads, ps.partial) * inv_n;
     if ((residual <= target && it >= min_iter) ||
         it >= static_cast<int>(ctx.params.max_iterations)) {
@@ -186,47 +185,32 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
       static_cast<float>(p.particle_spacing * p.particle_spacing * p.particle_spacing);
   const long count = static_cast<long>(n);
 
+  // The fluid neighbours with V0 grad W_ij, for every iteration of both solves, and the fluid
+  // sums of the factor below; dvx_, dvy_, dvz_ hold sum_j V0 grad W_ij until the viscosity
+  // pass (saves a pass over the 27-cell hoods).
+  const detail::FluidSums sums{rho_hat_.data(), dvx_.data(),   dvy_.data(),
+                               dvz_.data(),     alpha_.data(), nbr_.data()};
+  lists_->build(ctx, s, vol0, ps.fluid, &sums);
+
   // Densities (Akinci 2012 eq. 6 with psi_b = rho0 V_b) and the DFSPH factor, 2017 eq. (11):
   // alpha_i = 1 / (|sum_j V_j grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V_j grad W_ij|^2).
   detail::for_each_fluid_and_boundary(
       ctx, s, ps, {s.x.data(), s.y.data(), s.z.data()},
-      [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
-        const float* x = nb.field(0);
-        const float* y = nb.field(1);
-        const float* z = nb.field(2);
-        const size_t m = nb.padded();
+      [&](long i, const Neighborhood&, size_t bn, const Neighborhood& bb) {
         const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-        float sum = 0, gx = 0, gy = 0, gz = 0, g2 = 0;
-        int cnt = 0;
-#pragma omp simd reduction(+ : sum, gx, gy, gz, g2, cnt)
-        for (size_t j = 0; j < m; ++j) {
-          const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-          const float r2 = dx * dx + dy * dy + dz * dz;
-          const float r = std::sqrt(r2);
-          const bool near = r2 < h2;
-          const float g = k.grad_factor(r);
-          sum += k.w(r);
-          gx += near ? g * dx : 0.0f;
-          gy += near ? g * dy : 0.0f;
-          gz += near ? g * dz : 0.0f;
-          g2 += near ? g * g * r2 : 0.0f;
-          cnt += near ? 1 : 0;
-        }
         const detail::BoundarySums bs = detail::boundary_sums(k, bb, bn, xi, yi, zi);
-        const float bsum = bs.volume_w, bgx = bs.gx, bgy = bs.gy, bgz = bs.gz;
-        const float rho_hat = vol0 * sum + bsum;
+        const float rho_hat = vol0 * rho_hat_[i] + bs.volume_w;
         rho_hat_[i] = rho_hat;
         s.density[i] = rho0 * rho_hat;
         vol_[i] = mass / s.density[i];
-        gbx_[i] = bgx;
-        gby_[i] = bgy;
-        gbz_[i] = bgz;
-        const float tx = vol0 * gx + bgx, ty = vol0 * gy + bgy, tz = vol0 * gz + bgz;
-        const float denom = tx * tx + ty * ty + tz * tz + vol0 * vol0 * g2;
+        gbx_[i] = bs.gx;
+        gby_[i] = bs.gy;
+        gbz_[i] = bs.gz;
+        const float tx = dvx_[i] + bs.gx, ty = dvy_[i] + bs.gy, tz = dvz_[i] + bs.gz;
+        const float denom = tx * tx + ty * ty + tz * tz + alpha_[i];
         alpha_[i] = denom > 1e-6f * k.inv_h * k.inv_h ? 1.0f / denom : 0.0f;
         err_[i] = std::max(rho_hat - 1.0f, 0.0f);
-        nbr_[i] = static_cast<float>(cnt - 1);
-        support_[i] = static_cast<float>(cnt - 1 + bs.count);
+        support_[i] = nbr_[i] + static_cast<float>(bs.count);
       });
   SolverStepInfo info;
   const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
