@@ -20,6 +20,55 @@ namespace {
 // 1.7e-3 this way (a 0.18 m tank: 1.9e-3, 1.85e-3).
 constexpr int kMinDensityIterations = 2;
 constexpr float kMinNeighborsForDivergence = 20.0f;
+
+struct ViscousSums {
+  float ax, ay, az, dvx, dvy, dvz;
+};
+
+// Viscosity and XSPH (detail::NonPressureTerms) of slot i over its neighbour list, from the
+// positions (the padding lanes, i itself, have r = 0 and add nothing). Out of line with its
+// constants as values, so that GCC 12 vectorises the lane loop (see fluid_neighbor_list.cpp);
+// no-tree-sink as for the slot loops of fluid_pass.h (else "control flow in loop").
+[[gnu::noinline, gnu::optimize("no-tree-sink")]] ViscousSums viscous_sums(
+    const detail::NeighborBlock* b, uint32_t blocks, const ParticleState& s,
+    const float* __restrict vol, long i, const CubicKernel k, const detail::NonPressureTerms np) {
+  constexpr int kLanes = detail::NeighborBlock::kLanes;
+  const float* __restrict x = s.x.data();
+  const float* __restrict y = s.y.data();
+  const float* __restrict z = s.z.data();
+  const float* __restrict vx = s.vx.data();
+  const float* __restrict vy = s.vy.data();
+  const float* __restrict vz = s.vz.data();
+  const float xi = x[i], yi = y[i], zi = z[i];
+  const float vxi = vx[i], vyi = vy[i], vzi = vz[i];
+  const float h2 = k.h2;
+  float ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+  float dvx[kLanes] = {}, dvy[kLanes] = {}, dvz[kLanes] = {};
+  for (uint32_t u = 0; u < blocks; ++u) {
+#pragma omp simd
+    for (int l = 0; l < kLanes; ++l) {
+      const uint32_t j = b[u].j[l];
+      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      const bool near = (r2 < h2) & (r2 > 0.0f);
+      const float on = near ? 1.0f : 0.0f;
+      const float rr = std::max(r2, 1e-12f * h2);
+      const float r = std::sqrt(rr);
+      const float uvx = vxi - vx[j], uvy = vyi - vy[j], uvz = vzi - vz[j];
+      const float vdotx = uvx * dx + uvy * dy + uvz * dz;
+      const float f = np.visc_c * vol[j] * vdotx / (rr + np.eps_visc) * k.grad_factor(r);
+      const float xs = np.xsph * vol[j] * k.w(r);
+      ax[l] += on * f * dx;
+      ay[l] += on * f * dy;
+      az[l] += on * f * dz;
+      dvx[l] -= on * xs * uvx;
+      dvy[l] -= on * xs * uvy;
+      dvz[l] -= on * xs * uvz;
+    }
+  }
+  return {detail::lane_sum(ax),  detail::lane_sum(ay),  detail::lane_sum(az),
+          detail::lane_sum(dvx), detail::lane_sum(dvy), detail::lane_sum(dvz)};
+}
 }  // namespace
 
 SolverDfsphBender2015::SolverDfsphBender2015()
@@ -178,7 +227,6 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   ps.prepare(ctx.threads);
   const Params& p = ctx.params;
   const CubicKernel k(p.smoothing_length());
-  const float h2 = k.h2;
   const float rho0 = static_cast<float>(p.rest_density);
   const float mass = static_cast<float>(p.particle_mass());
   const float vol0 =
@@ -245,50 +293,23 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
   info.divergence_iterations =
       solve(ctx, s, false, dt_guess, 0, p.divergence_error_target, div_residual);
 
-  // Non-pressure accelerations (detail::NonPressureTerms, as in WCSPH).
+  // Non-pressure accelerations (detail::NonPressureTerms, as in WCSPH), over the lists.
   const detail::NonPressureTerms np(p, k);
   const bool viscous = np.visc_c > 0.0f || np.xsph > 0.0f;
   if (viscous) {
-    detail::for_each_fluid(
-        ctx, n, ps,
-        {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), vol_.data()},
-        [&](long i, const Neighborhood& nb) {
-          const float* x = nb.field(0);
-          const float* y = nb.field(1);
-          const float* z = nb.field(2);
-          const float* vx = nb.field(3);
-          const float* vy = nb.field(4);
-          const float* vz = nb.field(5);
-          const float* vol = nb.field(6);
-          const size_t m = nb.padded();
-          const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-          const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
-          float ax = 0, ay = 0, az = 0, dvx = 0, dvy = 0, dvz = 0;
-#pragma omp simd reduction(+ : ax, ay, az, dvx, dvy, dvz)
-          for (size_t j = 0; j < m; ++j) {
-            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-            const float r2 = dx * dx + dy * dy + dz * dz;
-            const bool near = r2 < h2 && r2 > 0.0f;
-            const float rr = near ? r2 : 0.25f * h2;
-            const float r = std::sqrt(rr);
-            const float uvx = vxi - vx[j], uvy = vyi - vy[j], uvz = vzi - vz[j];
-            const float vdotx = uvx * dx + uvy * dy + uvz * dz;
-            const float f = np.visc_c * vol[j] * vdotx / (rr + np.eps_visc) * k.grad_factor(r);
-            const float xs = np.xsph * vol[j] * k.w(r);
-            ax += near ? f * dx : 0.0f;
-            ay += near ? f * dy : 0.0f;
-            az += near ? f * dz : 0.0f;
-            dvx -= near ? xs * uvx : 0.0f;
-            dvy -= near ? xs * uvy : 0.0f;
-            dvz -= near ? xs * uvz : 0.0f;
-          }
-          s.ax[i] = ax + np.gx;
-          s.ay[i] = ay + np.gy;
-          s.az[i] = az + np.gz;
-          dvx_[i] = dvx;
-          dvy_[i] = dvy;
-          dvz_[i] = dvz;
-        });
+    const detail::FluidNeighborList& nl = *lists_;
+    const float* vol = vol_.data();
+#pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
+    for (long i = 0; i < count; ++i) {
+      const ViscousSums v = viscous_sums(nl.blocks(static_cast<size_t>(i)),
+                                         nl.block_count(static_cast<size_t>(i)), s, vol, i, k, np);
+      s.ax[i] = v.ax + np.gx;
+      s.ay[i] = v.ay + np.gy;
+      s.az[i] = v.az + np.gz;
+      dvx_[i] = v.dvx;
+      dvy_[i] = v.dvy;
+      dvz_[i] = v.dvz;
+    }
   } else {
 #pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
     for (long i = 0; i < count; ++i) {
