@@ -84,11 +84,15 @@ struct Lanes {
   }
 }
 
-// Hood index of slot self (every slot is in its own cell's hood).
-uint32_t hood_index(const uint32_t* slot, size_t m, uint32_t self) {
-  size_t j = 0;
-  while (j < m && slot[j] != self) ++j;
-  return static_cast<uint32_t>(j);
+// Hood index of slot self, from the cell's neighbour rows (every slot is in its own cell's
+// hood).
+uint32_t hood_index(const NeighborGrid::Range* rows, int row_count, uint32_t self) {
+  uint32_t at = 0;
+  for (int r = 0; r < row_count; ++r) {
+    if (self >= rows[r].begin && self < rows[r].end) return at + (self - rows[r].begin);
+    at += rows[r].end - rows[r].begin;
+  }
+  return at;
 }
 }  // namespace
 
@@ -113,6 +117,8 @@ void FluidNeighborList::build(const SolverContext& ctx, const ParticleState& s, 
     Scratch& sc = scratch_[t];
     size_t used = 0;
     long lo = count, hi = -1;
+    NeighborGrid::Range rows[NeighborGrid::kMaxRows];
+    int row_count = 0;
     // First build: room for 4 blocks per slot of a thread's share (~27 neighbours at spacing
     // h/2), instead of growing a quarter at a time from nothing.
     if (out.empty()) out.resize(4 * static_cast<size_t>(count / ctx.threads + 1));
@@ -124,8 +130,7 @@ void FluidNeighborList::build(const SolverContext& ctx, const ParticleState& s, 
       if (cell != hood.cell()) {
         hood.gather(grid, cell, {s.x.data(), s.y.data(), s.z.data()});
         // The slot of each hood entry: the cell's neighbour rows in gather() order.
-        NeighborGrid::Range rows[NeighborGrid::kMaxRows];
-        const int row_count = grid.neighbor_rows(cell, rows);
+        row_count = grid.neighbor_rows(cell, rows);
         if (sc.slot.size() < hood.padded()) sc.slot.resize(hood.padded());
         if (sc.pick.size() < hood.padded() + 16) sc.pick.resize(hood.padded() + 16);
         size_t at = 0;
@@ -146,7 +151,7 @@ void FluidNeighborList::build(const SolverContext& ctx, const ParticleState& s, 
       const size_t c = pick_within(x, y, z, slot, m, xi, yi, zi, h2, self, pick);
       // Padding lanes point at i itself (x_ii = 0, so grad W_ii comes out as exact zeros).
       const size_t nb = (c + NeighborBlock::kLanes - 1) / NeighborBlock::kLanes;
-      const uint32_t own = hood_index(sc.slot.data(), m, self);
+      const uint32_t own = hood_index(rows, row_count, self);
       for (size_t e = c; e < nb * NeighborBlock::kLanes; ++e) pick[e] = own;
       // Grows by a quarter when a share needs more blocks than any step before.
       if (used + nb > out.size()) {
