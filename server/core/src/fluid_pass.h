@@ -94,6 +94,21 @@ SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, const Part
     fn(i, nb, bm != nullptr ? bb.size() : 0, bb);
   }
 }
+
+template <class Fn>
+SPH_SLOT_LOOP void boundary_slots(const ParticleState& s, const BoundaryModel* bm, Neighborhood& bb,
+                                  const Fn& shared) {
+  const Fn fn = shared;
+  const long count = static_cast<long>(s.size());
+#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
+  for (long i = 0; i < count; ++i) {
+    if (bm != nullptr) {
+      const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
+      if (bc != bb.cell()) bb.gather(bm->grid(), bc, {bm->x(), bm->y(), bm->z(), bm->volume()});
+    }
+    fn(i, bm != nullptr ? bb.size() : 0, bb);
+  }
+}
 #undef SPH_SLOT_LOOP
 
 // Calls fn(i, hood) for every slot i, hood holding the gathered fields of i's 27 cells (the
@@ -126,6 +141,20 @@ void for_each_fluid_and_boundary(const SolverContext& ctx, const ParticleState& 
 #pragma omp parallel num_threads(ctx.threads)
   fluid_and_boundary_slots(ctx, s, bm, ps.fluid[omp_get_thread_num()],
                            ps.boundary[omp_get_thread_num()], fields, boundary_extra, fn);
+}
+
+// As for_each_fluid_and_boundary without the fluid hood, for a solver that keeps its own
+// fluid neighbour lists: fn(i, bn, boundary hood).
+template <class Fn>
+void for_each_boundary(const SolverContext& ctx, const ParticleState& s, PassScratch& ps,
+                       const Fn& fn) {
+  static_assert(std::is_trivially_copyable_v<Fn>,
+                "fn is copied per thread: capture only references or trivially copyable values");
+  for (Neighborhood& nb : ps.boundary) nb.invalidate();
+  const BoundaryModel* bm =
+      ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
+#pragma omp parallel num_threads(ctx.threads)
+  boundary_slots(s, bm, ps.boundary[omp_get_thread_num()], fn);
 }
 
 // Float constants of the non-pressure terms both adaptive solvers gather: Morris et al. 1997

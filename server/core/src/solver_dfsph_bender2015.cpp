@@ -242,24 +242,22 @@ SolverStepInfo SolverDfsphBender2015::step(const SolverContext& ctx, ParticleSta
 
   // Densities (Akinci 2012 eq. 6 with psi_b = rho0 V_b) and the DFSPH factor, 2017 eq. (11):
   // alpha_i = 1 / (|sum_j V_j grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V_j grad W_ij|^2).
-  detail::for_each_fluid_and_boundary(
-      ctx, s, ps, {s.x.data(), s.y.data(), s.z.data()},
-      [&](long i, const Neighborhood&, size_t bn, const Neighborhood& bb) {
-        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-        const detail::BoundarySums bs = detail::boundary_sums(k, bb, bn, xi, yi, zi);
-        const float rho_hat = vol0 * rho_hat_[i] + bs.volume_w;
-        rho_hat_[i] = rho_hat;
-        s.density[i] = rho0 * rho_hat;
-        vol_[i] = mass / s.density[i];
-        gbx_[i] = bs.gx;
-        gby_[i] = bs.gy;
-        gbz_[i] = bs.gz;
-        const float tx = dvx_[i] + bs.gx, ty = dvy_[i] + bs.gy, tz = dvz_[i] + bs.gz;
-        const float denom = tx * tx + ty * ty + tz * tz + alpha_[i];
-        alpha_[i] = denom > 1e-6f * k.inv_h * k.inv_h ? 1.0f / denom : 0.0f;
-        err_[i] = std::max(rho_hat - 1.0f, 0.0f);
-        support_[i] = nbr_[i] + static_cast<float>(bs.count);
-      });
+  detail::for_each_boundary(ctx, s, ps, [&](long i, size_t bn, const Neighborhood& bb) {
+    const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
+    const detail::BoundarySums bs = detail::boundary_sums(k, bb, bn, xi, yi, zi);
+    const float rho_hat = vol0 * rho_hat_[i] + bs.volume_w;
+    rho_hat_[i] = rho_hat;
+    s.density[i] = rho0 * rho_hat;
+    vol_[i] = mass / s.density[i];
+    gbx_[i] = bs.gx;
+    gby_[i] = bs.gy;
+    gbz_[i] = bs.gz;
+    const float tx = dvx_[i] + bs.gx, ty = dvy_[i] + bs.gy, tz = dvz_[i] + bs.gz;
+    const float denom = tx * tx + ty * ty + tz * tz + alpha_[i];
+    alpha_[i] = denom > 1e-6f * k.inv_h * k.inv_h ? 1.0f / denom : 0.0f;
+    err_[i] = std::max(rho_hat - 1.0f, 0.0f);
+    support_[i] = nbr_[i] + static_cast<float>(bs.count);
+  });
   SolverStepInfo info;
   const double inv_n = 1.0 / static_cast<double>(std::max<size_t>(n, 1));
   info.avg_neighbors = detail::fixed_block_sum(nbr_.data(), n, ctx.threads, ps.partial) * inv_n;
