@@ -6,6 +6,7 @@ add_library(sph_core STATIC
   src/scene.cpp
   src/neighbor_grid.cpp
   src/neighborhood.cpp
+  src/neighbor_lists.cpp
   src/solver_factory.cpp
   src/solver_muller2003.cpp
   src/boundary_akinci2012.cpp

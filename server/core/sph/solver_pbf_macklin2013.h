@@ -56,6 +56,7 @@ namespace sph {
 
 namespace detail {
 struct PassScratch;
+class NeighborLists;
 }  // namespace detail
 
 class SolverPbfMacklin2013 final : public Solver {
@@ -84,6 +85,7 @@ class SolverPbfMacklin2013 final : public Solver {
   std::vector<float> nbr_;              // neighbours within h, self excluded
   std::array<std::vector<float>*, 3> sorted_ = {&x0_, &y0_, &z0_};
   std::unique_ptr<detail::PassScratch> scratch_;
+  std::unique_ptr<detail::NeighborLists> lists_;  // this substep's neighbours (x*)
 };
 
 }  // namespace sph

@@ -3,9 +3,14 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <type_traits>
+
+#include <immintrin.h>
 
 #include "fluid_pass.h"
+#include "neighbor_lists.h"
 
 namespace sph {
 
@@ -46,9 +51,134 @@ inline float pow_whole(float q, int n) {
   return r;
 }
 
+// The list passes' group loop. As in fluid_pass.h (see SPH_SLOT_LOOP there): fn is copied and
+// flattened in, so the constants it captures become registers and broadcasts, and no load is
+// sunk into a branch the vectoriser cannot mask.
+constexpr long kGroupChunk = detail::kSlotChunk / detail::NeighborLists::kLanes;
+template <class Fn>
+[[gnu::flatten, gnu::optimize("no-tree-sink")]] void group_slots(size_t groups, const Fn& shared) {
+  const Fn fn = shared;
+  const long count = static_cast<long>(groups);
+#pragma omp for schedule(dynamic, kGroupChunk)
+  for (long g = 0; g < count; ++g) fn(static_cast<size_t>(g));
+}
+
+// Calls fn(g) for every group of NeighborLists::kLanes slots, in chunks of kSlotChunk slots
+// handed out on demand (loop_schedule.h).
+template <class Fn>
+void for_each_group(int threads, size_t groups, const Fn& fn) {
+  static_assert(std::is_trivially_copyable_v<Fn>, "fn is copied per thread");
+#pragma omp parallel num_threads(threads)
+  group_slots(groups, fn);
+}
+
+// One lane per slot of a NeighborLists group, as GCC vector extensions: the compiler maps
+// them onto one zmm register (AVX-512) or two ymm (AVX2). The auto-vectoriser did not
+// vectorise these loops across a group's slots (GCC 12: "data ref analysis failed" on the
+// indexed loads), and across one slot's ~30 pairs its omp-simd lane reductions cost more
+// than the pairs.
+constexpr size_t kLanes = detail::NeighborLists::kLanes;
+typedef float vf __attribute__((vector_size(kLanes * sizeof(float))));
+typedef int32_t vi __attribute__((vector_size(kLanes * sizeof(int32_t))));
+
+inline vf splat(float v) {
+  return vf{} + v;
+}
+inline vf load(const float* p) {
+  vf v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline vi load_index(const int32_t* p) {
+  vi v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline vi load_counts(const uint32_t* p) {
+  vi v;
+  std::memcpy(&v, p, sizeof v);  // counts < 2^31
+  return v;
+}
+inline vf select(vi mask, vf a, vf b) {
+  return mask ? a : b;
+}
+inline vf clamp(vf v, float lo, float hi) {
+  v = select(v < lo, splat(lo), v);
+  return select(v > hi, splat(hi), v);
+}
+// A group's lanes of a slot-ordered array (the last group may be partial: its extra lanes
+// repeat slot n - 1 and are never stored).
+inline vf load_lanes(const float* a, size_t i0, size_t n) {
+  if (i0 + kLanes <= n) return load(a + i0);
+  vf v;
+  for (size_t l = 0; l < kLanes; ++l) v[l] = a[std::min(i0 + l, n - 1)];
+  return v;
+}
+inline void store_lanes(float* a, size_t i0, size_t n, vf v) {
+  if (i0 + kLanes <= n) {
+    std::memcpy(a + i0, &v, sizeof v);
+    return;
+  }
+  for (size_t l = 0; i0 + l < n; ++l) a[i0 + l] = v[l];
+}
+inline vf gather(const float* base, vi j) {
+#if defined(__AVX512F__)
+  // The masked form: GCC 12's unmasked one warns of an uninitialised source.
+  return reinterpret_cast<vf>(
+      _mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, reinterpret_cast<__m512i>(j), base, 4));
+#elif defined(__AVX2__)
+  // Two halves of 8; the types are 64 bytes either way.
+  const __m256i* h = reinterpret_cast<const __m256i*>(&j);
+  const __m256 lo = _mm256_i32gather_ps(base, _mm256_loadu_si256(h), 4);
+  const __m256 hi = _mm256_i32gather_ps(base, _mm256_loadu_si256(h + 1), 4);
+  vf v;
+  std::memcpy(&v, &lo, sizeof lo);
+  std::memcpy(reinterpret_cast<char*>(&v) + sizeof lo, &hi, sizeof hi);
+  return v;
+#else
+  vf v;
+  for (size_t l = 0; l < kLanes; ++l) v[l] = base[j[l]];
+  return v;
+#endif
+}
+inline vf vsqrt(vf v) {
+#if defined(__AVX512F__)
+  return reinterpret_cast<vf>(
+      _mm512_mask_sqrt_ps(_mm512_setzero_ps(), 0xFFFF, reinterpret_cast<__m512>(v)));
+#else
+  for (size_t l = 0; l < kLanes; ++l) v[l] = std::sqrt(v[l]);  // vectorised (no errno)
+  return v;
+#endif
+}
+inline vf pow_whole(vf q, int n) {
+  const vf q2 = q * q, q4 = q2 * q2;
+  vf r = (n & 1) ? q : splat(1.0f);
+  if (n & 2) r *= q2;
+  if (n & 4) r *= q4;
+  if (n & 8) r *= q4 * q4;
+  return r;
+}
+
+// PbfKernels on a group's lanes, with the same float operations lane by lane.
+struct VKernels {
+  float h, h2, poly6, spiky;
+  explicit VKernels(const PbfKernels& k) : h(k.h), h2(k.h2), poly6(k.poly6), spiky(k.spiky) {}
+  vf w(vf r2) const {
+    const vf t = h2 - r2;
+    return select(r2 < h2, poly6 * t * t * t, vf{});
+  }
+  // grad W_spiky's factor where near, 0 elsewhere (r taken safe off-support).
+  vf grad(vf r2, vi near) const {
+    const vf r = vsqrt(select(near, r2, splat(0.25f * h2)));
+    const vf t = h - r;
+    return select(near, spiky * t * t / r, vf{});
+  }
+};
+
 }  // namespace
 
-SolverPbfMacklin2013::SolverPbfMacklin2013() : scratch_(new detail::PassScratch) {}
+SolverPbfMacklin2013::SolverPbfMacklin2013()
+    : scratch_(new detail::PassScratch), lists_(new detail::NeighborLists) {}
 SolverPbfMacklin2013::~SolverPbfMacklin2013() = default;
 
 void SolverPbfMacklin2013::resize(size_t n) {
@@ -59,7 +189,7 @@ void SolverPbfMacklin2013::resize(size_t n) {
 }
 
 size_t SolverPbfMacklin2013::memory_bytes() const {
-  size_t b = scratch_->memory_bytes();
+  size_t b = scratch_->memory_bytes() + lists_->memory_bytes();
   for (auto* a : {&x0_, &y0_, &z0_, &lambda_, &gbx_, &gby_, &gbz_, &dx_, &dy_, &dz_, &wx_, &wy_,
                   &wz_, &wmag_, &err_, &nbr_}) {
     b += a->capacity() * sizeof(float);
@@ -132,110 +262,107 @@ SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleStat
   const long count = static_cast<long>(n);
   const float negative_scale = static_cast<float>(p.negative_pressure_scale);
 
+  // Algorithm 1, lines 5-7: the neighbours at x*, kept through the iterations. The passes
+  // recompute r from the current positions; a pair that enters h during the iterations is
+  // missed, as in the paper (its weight near r = h is ~0).
+  detail::NeighborLists& nl = *lists_;
+  nl.build(ctx, s, ps, h2);
+  const float w0 = k.w(0.0f);  // the self term of the density, not in the lists
+  const float to_pressure = -rho0 / (dt * dt);
+  const VKernels vk(k);
+
   for (int it = 0; it < iterations; ++it) {
+    const bool last = it + 1 == iterations;
     // eqs. (2), (8), (9), (11): density with the boundary's share (Akinci 2012 eq. 6), the
-    // constraint's gradients and lambda_i.
-    detail::for_each_fluid_and_boundary(
-        ctx, s, ps, {s.x.data(), s.y.data(), s.z.data()},
-        [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
-          const float* x = nb.field(0);
-          const float* y = nb.field(1);
-          const float* z = nb.field(2);
-          const size_t m = nb.padded();
-          const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-          float sum = 0.0f, gx = 0.0f, gy = 0.0f, gz = 0.0f, g2 = 0.0f;
-#pragma omp simd reduction(+ : sum, gx, gy, gz, g2)
-          for (size_t j = 0; j < m; ++j) {
-            const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-            const float r2 = dx * dx + dy * dy + dz * dz;
-            const bool near = r2 < h2 && r2 > 0.0f;
-            const float r = std::sqrt(near ? r2 : 0.25f * h2);
-            const float g = near ? k.grad(r) : 0.0f;
-            sum += k.w(r2);
-            gx += g * dx;
-            gy += g * dy;
-            gz += g * dz;
+    // constraint's gradients and lambda_i. One lane per slot of the group.
+    for_each_group(
+        ctx.threads, nl.groups(), [&, x = s.x.data(), y = s.y.data(), z = s.z.data()](size_t g) {
+          const size_t i0 = g * kLanes;
+          const vi cnt = load_counts(nl.fluid_sizes(g));
+          const vf xi = load_lanes(x, i0, n), yi = load_lanes(y, i0, n), zi = load_lanes(z, i0, n);
+          vf sum = splat(w0), gx = {}, gy = {}, gz = {}, g2 = {};
+          const int32_t* nj = nl.fluid(g);
+          for (int q = 0, depth = static_cast<int>(nl.fluid_depth(g)); q < depth;
+               ++q, nj += kLanes) {
+            const vi j = load_index(nj);
+            const vf dx = xi - gather(x, j), dy = yi - gather(y, j), dz = zi - gather(z, j);
+            const vf r2 = dx * dx + dy * dy + dz * dz;
+            const vi real = cnt > q;  // padding repeats a slot of the group
+            const vi near = real & (r2 < vk.h2) & (r2 > 0.0f);
+            const vf gr = vk.grad(r2, near);
+            sum += select(real, vk.w(r2), vf{});
+            gx += gr * dx;
+            gy += gr * dy;
+            gz += gr * dz;
             // eq. (9), k = j: |grad_j C_i|^2 = (m/rho0)^2 g^2 r^2 (the factor applied below)
-            g2 += near ? g * g * r2 : 0.0f;  // padding: r2 = inf
+            g2 += gr * gr * r2;
           }
-          float bsum = 0.0f, bgx = 0.0f, bgy = 0.0f, bgz = 0.0f;
-          if (bn > 0) {
-            const float* bx = bb.field(0);
-            const float* by = bb.field(1);
-            const float* bz = bb.field(2);
-            const float* bv = bb.field(3);
-            const size_t bm = bb.padded();
-#pragma omp simd reduction(+ : bsum, bgx, bgy, bgz)
-            for (size_t j = 0; j < bm; ++j) {
-              const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
-              const float r2 = dx * dx + dy * dy + dz * dz;
-              const bool near = r2 < h2 && r2 > 0.0f;
-              const float r = std::sqrt(near ? r2 : 0.25f * h2);
-              const float g = near ? bv[j] * k.grad(r) : 0.0f;
-              bsum += bv[j] * k.w(r2);
-              bgx += g * dx;
-              bgy += g * dy;
-              bgz += g * dz;
-            }
+          vf bsum = {}, bgx = {}, bgy = {}, bgz = {};
+          const float* b = nl.boundary(g);
+          for (uint32_t q = 0, depth = nl.boundary_depth(g); q < depth; ++q, b += 4 * kLanes) {
+            const vf dx = xi - load(b), dy = yi - load(b + kLanes), dz = zi - load(b + 2 * kLanes);
+            const vf bv = load(b + 3 * kLanes);
+            const vf r2 = dx * dx + dy * dy + dz * dz;
+            const vf gr = bv * vk.grad(r2, (r2 < vk.h2) & (r2 > 0.0f));
+            bsum += bv * vk.w(r2);
+            bgx += gr * dx;
+            bgy += gr * dy;
+            bgz += gr * dz;
           }
-          const float rho = mass * sum + rho0 * bsum;
-          s.density[i] = rho;
+          const vf rho = mass * sum + rho0 * bsum;
           // eq. (1): C_i = rho_i / rho0 - 1; eq. (8), k = i: grad_i C_i, the boundary's share
           // included (the boundary does not move, so it adds no k = b term).
-          const float c0 = rho * inv_rho0 - 1.0f;
-          const float c = c0 < 0.0f ? negative_scale * c0 : c0;
-          const float cx = vol * gx + bgx, cy = vol * gy + bgy, cz = vol * gz + bgz;
-          const float denom = cx * cx + cy * cy + cz * cz + vol * vol * g2 + eps;
-          lambda_[i] = -c / denom;  // eq. (11)
-          gbx_[i] = bgx;
-          gby_[i] = bgy;
-          gbz_[i] = bgz;
+          const vf c0 = rho * inv_rho0 - 1.0f;
+          const vf c = select(c0 < 0.0f, negative_scale * c0, c0);
+          const vf cx = vol * gx + bgx, cy = vol * gy + bgy, cz = vol * gz + bgz;
+          const vf denom = cx * cx + cy * cy + cz * cz + vol * vol * g2 + eps;
+          const vf lam = -c / denom;  // eq. (11)
+          store_lanes(s.density.data(), i0, n, rho);
+          store_lanes(lambda_.data(), i0, n, lam);
+          // The pressure whose acceleration over dt^2 is the last correction (for display).
+          if (last) store_lanes(s.pressure.data(), i0, n, to_pressure * lam);
+          store_lanes(gbx_.data(), i0, n, bgx);
+          store_lanes(gby_.data(), i0, n, bgy);
+          store_lanes(gbz_.data(), i0, n, bgz);
         });
 
     // eq. (14): dp_i = (m/rho0) sum_j (lambda_i + lambda_j + s_corr) grad W_ij, plus the
-    // boundary's lambda_i sum_b V_b grad W_ib (lambda_b = 0, see the header).
-    detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), lambda_.data()},
-                           [&](long i, const Neighborhood& nb) {
-                             const float* x = nb.field(0);
-                             const float* y = nb.field(1);
-                             const float* z = nb.field(2);
-                             const float* lam = nb.field(3);
-                             const size_t m = nb.padded();
-                             const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-                             const float li = lambda_[i];
-                             float px = 0.0f, py = 0.0f, pz = 0.0f;
-#pragma omp simd reduction(+ : px, py, pz)
-                             for (size_t j = 0; j < m; ++j) {
-                               const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-                               const float r2 = dx * dx + dy * dy + dz * dz;
-                               const bool near = r2 < h2 && r2 > 0.0f;
-                               const float r = std::sqrt(near ? r2 : 0.25f * h2);
-                               const float g = near ? k.grad(r) : 0.0f;
-                               const float scorr =
-                                   -scorr_k * pow_whole(k.w(r2) * inv_w_dq, scorr_n);
-                               const float f = (li + lam[j] + scorr) * g;
-                               px += f * dx;
-                               py += f * dy;
-                               pz += f * dz;
-                             }
-                             dx_[i] = vol * px + li * gbx_[i];
-                             dy_[i] = vol * py + li * gby_[i];
-                             dz_[i] = vol * pz + li * gbz_[i];
-                           });
-
-    // Algorithm 1, lines 17-19 (Jacobi: all corrections from the same positions), the box's
-    // collision response on x*.
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long i = 0; i < count; ++i) {
-      s.x[i] = std::clamp(s.x[i] + dx_[i], lo[0], hi[0]);
-      s.y[i] = std::clamp(s.y[i] + dy_[i], lo[1], hi[1]);
-      s.z[i] = std::clamp(s.z[i] + dz_[i], lo[2], hi[2]);
-    }
+    // boundary's lambda_i sum_b V_b grad W_ib (lambda_b = 0, see the header). Algorithm 1,
+    // lines 17-19: x* + dp_i kept in the box, written apart (Jacobi: all corrections from the
+    // same positions) and swapped in after the pass.
+    for_each_group(
+        ctx.threads, nl.groups(),
+        [&, x = s.x.data(), y = s.y.data(), z = s.z.data(), lam = lambda_.data(), ox = dx_.data(),
+         oy = dy_.data(), oz = dz_.data()](size_t g) {
+          const size_t i0 = g * kLanes;
+          const vi cnt = load_counts(nl.fluid_sizes(g));
+          const vf xi = load_lanes(x, i0, n), yi = load_lanes(y, i0, n), zi = load_lanes(z, i0, n),
+                   li = load_lanes(lam, i0, n);
+          vf px = {}, py = {}, pz = {};
+          const int32_t* nj = nl.fluid(g);
+          for (int q = 0, depth = static_cast<int>(nl.fluid_depth(g)); q < depth;
+               ++q, nj += kLanes) {
+            const vi j = load_index(nj);
+            const vf dx = xi - gather(x, j), dy = yi - gather(y, j), dz = zi - gather(z, j);
+            const vf r2 = dx * dx + dy * dy + dz * dz;
+            const vi near = (cnt > q) & (r2 < vk.h2) & (r2 > 0.0f);
+            const vf gr = vk.grad(r2, near);
+            const vf scorr = -scorr_k * pow_whole(vk.w(r2) * inv_w_dq, scorr_n);
+            const vf f = (li + gather(lam, j) + scorr) * gr;
+            px += f * dx;
+            py += f * dy;
+            pz += f * dz;
+          }
+          const vf gbx = load_lanes(gbx_.data(), i0, n), gby = load_lanes(gby_.data(), i0, n),
+                   gbz = load_lanes(gbz_.data(), i0, n);
+          store_lanes(ox, i0, n, clamp(xi + (vol * px + li * gbx), lo[0], hi[0]));
+          store_lanes(oy, i0, n, clamp(yi + (vol * py + li * gby), lo[1], hi[1]));
+          store_lanes(oz, i0, n, clamp(zi + (vol * pz + li * gbz), lo[2], hi[2]));
+        });
+    s.x.swap(dx_);
+    s.y.swap(dy_);
+    s.z.swap(dz_);
   }
-  // The pressure whose acceleration over dt^2 is the last correction (for display).
-  const float to_pressure = -rho0 / (dt * dt);
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) s.pressure[i] = to_pressure * lambda_[i];
 
   // Obstacles and walls: the last resort, then line 21: v = (x* - x) / dt. ax..az start as
   // what the constraints added to the predicted velocity (v holds v + dt g here), plus g.
@@ -257,114 +384,127 @@ SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleStat
   }
 
   // At the corrected positions: the density (what the iterations left), eq. (15) vorticity
-  // omega_i = sum_j (m/rho0) grad_i W_ij x (v_j - v_i), and eq. (17) XSPH
-  // c sum_j (m/rho0) (v_j - v_i) W_ij (into dx_).
-  detail::for_each_fluid_and_boundary(
-      ctx, s, ps, {s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data()},
-      [&](long i, const Neighborhood& nb, size_t bn, const Neighborhood& bb) {
-        const float* x = nb.field(0);
-        const float* y = nb.field(1);
-        const float* z = nb.field(2);
-        const float* vx = nb.field(3);
-        const float* vy = nb.field(4);
-        const float* vz = nb.field(5);
-        const size_t m = nb.padded();
-        const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-        const float vxi = s.vx[i], vyi = s.vy[i], vzi = s.vz[i];
-        float sum = 0.0f, ox = 0.0f, oy = 0.0f, oz = 0.0f, ux = 0.0f, uy = 0.0f, uz = 0.0f;
-        int cnt = 0;
-#pragma omp simd reduction(+ : sum, ox, oy, oz, ux, uy, uz, cnt)
-        for (size_t j = 0; j < m; ++j) {
-          const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-          const float r2 = dx * dx + dy * dy + dz * dz;
-          const bool near = r2 < h2 && r2 > 0.0f;
-          const float r = std::sqrt(near ? r2 : 0.25f * h2);
-          const float g = near ? k.grad(r) : 0.0f;
-          const float w = k.w(r2);
-          const float wx = vx[j] - vxi, wy = vy[j] - vyi, wz = vz[j] - vzi;
-          sum += w;
-          cnt += r2 < h2 ? 1 : 0;
-          // grad W = g (dx, dy, dz); its cross product with v_j - v_i
-          ox += g * (dy * wz - dz * wy);
-          oy += g * (dz * wx - dx * wz);
-          oz += g * (dx * wy - dy * wx);
-          ux += w * wx;
-          uy += w * wy;
-          uz += w * wz;
-        }
-        float bsum = 0.0f;
-        if (bn > 0) {
-          const float* bx = bb.field(0);
-          const float* by = bb.field(1);
-          const float* bz = bb.field(2);
-          const float* bv = bb.field(3);
-          const size_t bm = bb.padded();
-#pragma omp simd reduction(+ : bsum)
-          for (size_t j = 0; j < bm; ++j) {
-            const float dx = xi - bx[j], dy = yi - by[j], dz = zi - bz[j];
-            bsum += bv[j] * k.w(dx * dx + dy * dy + dz * dz);
+  // omega_i = sum_j (m/rho0) grad_i W_ij x (v_j - v_i) (only with confinement on), and eq.
+  // (17) XSPH c sum_j (m/rho0) (v_j - v_i) W_ij. Without confinement XSPH is applied here:
+  // the new velocity goes to dx_..dz_ (v_j must stay as it was, Jacobi) and is swapped in.
+  const auto final_pass = [&]<bool kVort>() {
+    for_each_group(
+        ctx.threads, nl.groups(),
+        [&, x = s.x.data(), y = s.y.data(), z = s.z.data(), vx = s.vx.data(), vy = s.vy.data(),
+         vz = s.vz.data(), ox = dx_.data(), oy = dy_.data(), oz = dz_.data()](size_t g) {
+          const size_t i0 = g * kLanes;
+          const vi cnt = load_counts(nl.fluid_sizes(g));
+          const vf xi = load_lanes(x, i0, n), yi = load_lanes(y, i0, n), zi = load_lanes(z, i0, n);
+          const vf vxi = load_lanes(vx, i0, n), vyi = load_lanes(vy, i0, n),
+                   vzi = load_lanes(vz, i0, n);
+          vf sum = splat(w0), wox = {}, woy = {}, woz = {}, ux = {}, uy = {}, uz = {};
+          vi near_count = {};
+          const int32_t* nj = nl.fluid(g);
+          for (int q = 0, depth = static_cast<int>(nl.fluid_depth(g)); q < depth;
+               ++q, nj += kLanes) {
+            const vi j = load_index(nj);
+            const vf dx = xi - gather(x, j), dy = yi - gather(y, j), dz = zi - gather(z, j);
+            const vf r2 = dx * dx + dy * dy + dz * dz;
+            const vi real = cnt > q;
+            const vf w = select(real, vk.w(r2), vf{});
+            const vf wx = gather(vx, j) - vxi, wy = gather(vy, j) - vyi, wz = gather(vz, j) - vzi;
+            sum += w;
+            near_count -= real & (r2 < vk.h2);  // true is -1
+            if constexpr (kVort) {
+              const vf gr = vk.grad(r2, real & (r2 < vk.h2) & (r2 > 0.0f));
+              // grad W = g (dx, dy, dz); its cross product with v_j - v_i
+              wox += gr * (dy * wz - dz * wy);
+              woy += gr * (dz * wx - dx * wz);
+              woz += gr * (dx * wy - dy * wx);
+            }
+            ux += w * wx;
+            uy += w * wy;
+            uz += w * wz;
           }
-        }
-        const float rho = mass * sum + rho0 * bsum;
-        s.density[i] = rho;
-        err_[i] = std::max(rho * inv_rho0 - 1.0f, 0.0f);
-        nbr_[i] = static_cast<float>(cnt - 1);
-        wx_[i] = vol * ox;
-        wy_[i] = vol * oy;
-        wz_[i] = vol * oz;
-        wmag_[i] = std::sqrt(wx_[i] * wx_[i] + wy_[i] * wy_[i] + wz_[i] * wz_[i]);
-        dx_[i] = xsph * vol * ux;
-        dy_[i] = xsph * vol * uy;
-        dz_[i] = xsph * vol * uz;
-      });
+          vf bsum = {};
+          const float* b = nl.boundary(g);
+          for (uint32_t q = 0, depth = nl.boundary_depth(g); q < depth; ++q, b += 4 * kLanes) {
+            const vf dx = xi - load(b), dy = yi - load(b + kLanes), dz = zi - load(b + 2 * kLanes);
+            bsum += load(b + 3 * kLanes) * vk.w(dx * dx + dy * dy + dz * dz);
+          }
+          const vf rho = mass * sum + rho0 * bsum;
+          store_lanes(s.density.data(), i0, n, rho);
+          const vf err = rho * inv_rho0 - 1.0f;
+          store_lanes(err_.data(), i0, n, select(err > 0.0f, err, vf{}));
+          store_lanes(nbr_.data(), i0, n, __builtin_convertvector(near_count, vf));
+          const vf cx = xsph * vol * ux, cy = xsph * vol * uy, cz = xsph * vol * uz;
+          if constexpr (kVort) {
+            const vf ax = vol * wox, ay = vol * woy, az = vol * woz;
+            store_lanes(wx_.data(), i0, n, ax);
+            store_lanes(wy_.data(), i0, n, ay);
+            store_lanes(wz_.data(), i0, n, az);
+            store_lanes(wmag_.data(), i0, n, vsqrt(ax * ax + ay * ay + az * az));
+            store_lanes(ox, i0, n, cx);
+            store_lanes(oy, i0, n, cy);
+            store_lanes(oz, i0, n, cz);
+          } else {
+            // Line 22: v += XSPH, added to the substep's acceleration.
+            store_lanes(ox, i0, n, vxi + cx);
+            store_lanes(oy, i0, n, vyi + cy);
+            store_lanes(oz, i0, n, vzi + cz);
+            store_lanes(s.ax.data(), i0, n, load_lanes(s.ax.data(), i0, n) + cx * inv_dt);
+            store_lanes(s.ay.data(), i0, n, load_lanes(s.ay.data(), i0, n) + cy * inv_dt);
+            store_lanes(s.az.data(), i0, n, load_lanes(s.az.data(), i0, n) + cz * inv_dt);
+          }
+        });
+  };
 
-  // eq. (16): f_i = epsilon (N x omega_i), N = eta / |eta|, eta = grad |omega| at i (SPH
-  // difference form sum_j (m/rho0) (|omega_j| - |omega_i|) grad W_ij), as an acceleration
-  // (into gbx_, free after the iterations).
   if (vort > 0.0f) {
-    detail::for_each_fluid(ctx, n, ps, {s.x.data(), s.y.data(), s.z.data(), wmag_.data()},
-                           [&](long i, const Neighborhood& nb) {
-                             const float* x = nb.field(0);
-                             const float* y = nb.field(1);
-                             const float* z = nb.field(2);
-                             const float* om = nb.field(3);
-                             const size_t m = nb.padded();
-                             const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-                             const float omi = wmag_[i];
-                             float ex = 0.0f, ey = 0.0f, ez = 0.0f;
-#pragma omp simd reduction(+ : ex, ey, ez)
-                             for (size_t j = 0; j < m; ++j) {
-                               const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-                               const float r2 = dx * dx + dy * dy + dz * dz;
-                               const bool near = r2 < h2 && r2 > 0.0f;
-                               const float r = std::sqrt(near ? r2 : 0.25f * h2);
-                               const float g = near ? (om[j] - omi) * k.grad(r) : 0.0f;
-                               ex += g * dx;
-                               ey += g * dy;
-                               ez += g * dz;
-                             }
-                             const float len = std::sqrt(ex * ex + ey * ey + ez * ez);
-                             const float inv = len > 0.0f ? vort / len : 0.0f;
-                             const float nx = ex * inv, ny = ey * inv, nz = ez * inv;
-                             gbx_[i] = ny * wz_[i] - nz * wy_[i];
-                             gby_[i] = nz * wx_[i] - nx * wz_[i];
-                             gbz_[i] = nx * wy_[i] - ny * wx_[i];
-                           });
-  } else {
-    std::fill(gbx_.begin(), gbx_.end(), 0.0f);
-    std::fill(gby_.begin(), gby_.end(), 0.0f);
-    std::fill(gbz_.begin(), gbz_.end(), 0.0f);
-  }
-
-  // Line 22: v += dt f_vorticity + XSPH, both added to the substep's acceleration.
+    final_pass.template operator()<true>();
+    // eq. (16): f_i = epsilon (N x omega_i), N = eta / |eta|, eta = grad |omega| at i (SPH
+    // difference form sum_j (m/rho0) (|omega_j| - |omega_i|) grad W_ij), as an acceleration
+    // (into gbx_, free after the iterations).
+    for_each_group(
+        ctx.threads, nl.groups(),
+        [&, x = s.x.data(), y = s.y.data(), z = s.z.data(), om = wmag_.data()](size_t g) {
+          const size_t i0 = g * kLanes;
+          const vi cnt = load_counts(nl.fluid_sizes(g));
+          const vf xi = load_lanes(x, i0, n), yi = load_lanes(y, i0, n), zi = load_lanes(z, i0, n);
+          const vf omi = load_lanes(om, i0, n);
+          vf ex = {}, ey = {}, ez = {};
+          const int32_t* nj = nl.fluid(g);
+          for (int q = 0, depth = static_cast<int>(nl.fluid_depth(g)); q < depth;
+               ++q, nj += kLanes) {
+            const vi j = load_index(nj);
+            const vf dx = xi - gather(x, j), dy = yi - gather(y, j), dz = zi - gather(z, j);
+            const vf r2 = dx * dx + dy * dy + dz * dz;
+            const vf gr =
+                (gather(om, j) - omi) * vk.grad(r2, (cnt > q) & (r2 < vk.h2) & (r2 > 0.0f));
+            ex += gr * dx;
+            ey += gr * dy;
+            ez += gr * dz;
+          }
+          const size_t lanes = std::min<size_t>(kLanes, n - i0);
+          for (size_t l = 0; l < lanes; ++l) {
+            const size_t i = i0 + l;
+            const float len = std::sqrt(ex[l] * ex[l] + ey[l] * ey[l] + ez[l] * ez[l]);
+            const float inv = len > 0.0f ? vort / len : 0.0f;
+            const float nx = ex[l] * inv, ny = ey[l] * inv, nz = ez[l] * inv;
+            gbx_[i] = ny * wz_[i] - nz * wy_[i];
+            gby_[i] = nz * wx_[i] - nx * wz_[i];
+            gbz_[i] = nx * wy_[i] - ny * wx_[i];
+          }
+        });
+    // Line 22: v += dt f_vorticity + XSPH, both added to the substep's acceleration.
 #pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    s.vx[i] += dt * gbx_[i] + dx_[i];
-    s.vy[i] += dt * gby_[i] + dy_[i];
-    s.vz[i] += dt * gbz_[i] + dz_[i];
-    s.ax[i] += gbx_[i] + dx_[i] * inv_dt;
-    s.ay[i] += gby_[i] + dy_[i] * inv_dt;
-    s.az[i] += gbz_[i] + dz_[i] * inv_dt;
+    for (long i = 0; i < count; ++i) {
+      s.vx[i] += dt * gbx_[i] + dx_[i];
+      s.vy[i] += dt * gby_[i] + dy_[i];
+      s.vz[i] += dt * gbz_[i] + dz_[i];
+      s.ax[i] += gbx_[i] + dx_[i] * inv_dt;
+      s.ay[i] += gby_[i] + dy_[i] * inv_dt;
+      s.az[i] += gbz_[i] + dz_[i] * inv_dt;
+    }
+  } else {
+    final_pass.template operator()<false>();
+    s.vx.swap(dx_);
+    s.vy.swap(dy_);
+    s.vz.swap(dz_);
   }
 
   SolverStepInfo info;

@@ -1,0 +1,226 @@
+#include "neighbor_lists.h"
+
+#include <omp.h>
+
+#include <immintrin.h>
+
+#include <algorithm>
+
+#include "sph/boundary_akinci2012.h"
+
+namespace sph::detail {
+
+namespace {
+// Grows a buffer to at least `need` elements; geometric growth, so only warm-up allocates.
+template <class T>
+T* room(std::vector<T>& v, size_t need) {
+  if (v.size() < need) v.resize(std::max(need, v.size() + v.size() / 2));
+  return v.data();
+}
+
+// The slots of hood entries within the radius, self excluded, in hood order; returns their
+// count. With AVX-512 16 entries at a time by compress (the register form: the memory form is
+// microcoded on Zen 4); otherwise branch-free, ~30 of ~216 candidates passing unpredictably.
+uint32_t compact_fluid(const Neighborhood& nb, const int32_t* slots, float xi, float yi, float zi,
+                       int32_t self, float radius2, float* r2, int32_t* out) {
+  const float* x = nb.field(0);
+  const float* y = nb.field(1);
+  const float* z = nb.field(2);
+  const size_t m = nb.padded();
+  uint32_t count = 0;
+#if defined(__AVX512F__)
+  (void)r2;
+  const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
+  const __m512 rr = _mm512_set1_ps(radius2);
+  const __m512i vs = _mm512_set1_epi32(self);
+  for (size_t j = 0; j < m; j += 16) {
+    const __m512 dx = _mm512_sub_ps(vx, _mm512_load_ps(x + j));
+    const __m512 dy = _mm512_sub_ps(vy, _mm512_load_ps(y + j));
+    const __m512 dz = _mm512_sub_ps(vz, _mm512_load_ps(z + j));
+    const __m512 d2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)),
+                                    _mm512_mul_ps(dz, dz));
+    const __m512i sl = _mm512_loadu_si512(slots + j);
+    const __mmask16 keep =
+        _mm512_cmp_ps_mask(d2, rr, _CMP_LT_OQ) & _mm512_cmpneq_epi32_mask(sl, vs);
+    _mm512_storeu_si512(out + count, _mm512_maskz_compress_epi32(keep, sl));
+    count += static_cast<uint32_t>(__builtin_popcount(keep));
+  }
+#else
+#pragma omp simd
+  for (size_t j = 0; j < m; ++j) {
+    const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+    r2[j] = dx * dx + dy * dy + dz * dz;
+  }
+  for (size_t j = 0; j < m; ++j) {
+    out[count] = slots[j];
+    count += (r2[j] < radius2) & (slots[j] != self);
+  }
+#endif
+  return count;
+}
+
+// The boundary entries within the radius as 4 rows of `stride` floats (x, y, z, V_b).
+uint32_t compact_boundary(const Neighborhood& bb, float xi, float yi, float zi, float radius2,
+                          float* out, size_t stride) {
+  const float* x = bb.field(0);
+  const float* y = bb.field(1);
+  const float* z = bb.field(2);
+  const float* v = bb.field(3);
+  const size_t m = bb.size() > 0 ? bb.padded() : 0;
+  uint32_t count = 0;
+#if defined(__AVX512F__)
+  const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
+  const __m512 rr = _mm512_set1_ps(radius2);
+  for (size_t j = 0; j < m; j += 16) {
+    const __m512 bx = _mm512_load_ps(x + j), by = _mm512_load_ps(y + j), bz = _mm512_load_ps(z + j);
+    const __m512 dx = _mm512_sub_ps(vx, bx), dy = _mm512_sub_ps(vy, by), dz = _mm512_sub_ps(vz, bz);
+    const __m512 d2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)),
+                                    _mm512_mul_ps(dz, dz));
+    const __mmask16 keep = _mm512_cmp_ps_mask(d2, rr, _CMP_LT_OQ);
+    if (keep == 0) continue;
+    _mm512_storeu_ps(out + count, _mm512_maskz_compress_ps(keep, bx));
+    _mm512_storeu_ps(out + stride + count, _mm512_maskz_compress_ps(keep, by));
+    _mm512_storeu_ps(out + 2 * stride + count, _mm512_maskz_compress_ps(keep, bz));
+    _mm512_storeu_ps(out + 3 * stride + count,
+                     _mm512_maskz_compress_ps(keep, _mm512_load_ps(v + j)));
+    count += static_cast<uint32_t>(__builtin_popcount(keep));
+  }
+#else
+  for (size_t j = 0; j < m; ++j) {
+    const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+    if (!(dx * dx + dy * dy + dz * dz < radius2)) continue;
+    out[count] = x[j];
+    out[stride + count] = y[j];
+    out[2 * stride + count] = z[j];
+    out[3 * stride + count] = v[j];
+    ++count;
+  }
+#endif
+  return count;
+}
+}  // namespace
+
+void NeighborLists::build(const SolverContext& ctx, const ParticleState& s, PassScratch& ps,
+                          float radius2) {
+  const size_t n = s.size();
+  groups_ = (n + kLanes - 1) / kLanes;
+  const size_t chunk_count = (n + kSlotChunk - 1) / kSlotChunk;
+  if (chunks_.size() < chunk_count) chunks_.resize(chunk_count);
+  fluid_start_.resize(groups_);
+  fluid_depth_.resize(groups_);
+  boundary_start_.resize(groups_);
+  boundary_depth_.resize(groups_);
+  fluid_size_.assign(groups_ * kLanes, 0u);
+  ps.prepare(ctx.threads);
+  lanes_.resize(static_cast<size_t>(ctx.threads));
+  for (Neighborhood& nb : ps.fluid) nb.invalidate();
+  for (Neighborhood& nb : ps.boundary) nb.invalidate();
+  const BoundaryModel* bm =
+      ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
+  const float* sx = s.x.data();
+  const float* sy = s.y.data();
+  const float* sz = s.z.data();
+  const long chunks = static_cast<long>(chunk_count);
+#pragma omp parallel num_threads(ctx.threads)
+  {
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    Neighborhood& nb = ps.fluid[t];
+    Neighborhood& bb = ps.boundary[t];
+    Lanes& ln = lanes_[t];
+    // One chunk at a time (what schedule(dynamic, kSlotChunk) would hand out): its lists go to
+    // its own buffer, whichever thread takes it.
+#pragma omp for schedule(dynamic, 1)
+    for (long c = 0; c < chunks; ++c) {
+      Chunk& ch = chunks_[static_cast<size_t>(c)];
+      size_t fluid_used = 0, boundary_used = 0;
+      const size_t g_end = std::min(groups_, (static_cast<size_t>(c) + 1) * kGroupsPerChunk);
+      for (size_t g = static_cast<size_t>(c) * kGroupsPerChunk; g < g_end; ++g) {
+        const size_t i0 = g * kLanes;
+        const size_t lanes = std::min<size_t>(kLanes, n - i0);
+        uint32_t depth = 0, bdepth = 0;
+        uint32_t bsize[kLanes] = {};
+        size_t bstride[kLanes] = {};
+        for (size_t l = 0; l < lanes; ++l) {
+          const size_t i = i0 + l;
+          const uint32_t cell = ctx.grid.cell_of_slot(i);
+          if (cell != nb.cell()) {
+            nb.gather(ctx.grid, cell, {sx, sy, sz});
+            // Hood entry j is the j-th slot of the cell's rows, the order gather() copies.
+            NeighborGrid::Range rows[NeighborGrid::kMaxRows];
+            const int row_count = ctx.grid.neighbor_rows(cell, rows);
+            ln.slots.clear();
+            for (int r = 0; r < row_count; ++r) {
+              for (uint32_t f = rows[r].begin; f < rows[r].end; ++f) {
+                ln.slots.push_back(static_cast<int32_t>(f));
+              }
+            }
+            // Padded like the hood (the padding's distance test fails).
+            ln.slots.resize(nb.padded(), -1);
+            if (ln.r2.size() < nb.padded()) ln.r2.resize(nb.padded());
+          }
+          const float xi = sx[i], yi = sy[i], zi = sz[i];
+          const int32_t self = static_cast<int32_t>(i);
+          int32_t* out = room(ln.fluid[l], nb.padded() + kLanes);
+          const uint32_t count =
+              compact_fluid(nb, ln.slots.data(), xi, yi, zi, self, radius2, ln.r2.data(), out);
+          fluid_size_[i] = count;
+          depth = std::max(depth, count);
+
+          if (bm != nullptr) {
+            const uint32_t bc = bm->grid().cell_of(xi, yi, zi);
+            if (bc != bb.cell()) {
+              bb.gather(bm->grid(), bc, {bm->x(), bm->y(), bm->z(), bm->volume()});
+            }
+            bstride[l] = bb.padded() + kLanes;
+            float* b = room(ln.boundary[l], 4 * bstride[l]);
+            bsize[l] = compact_boundary(bb, xi, yi, zi, radius2, b, bstride[l]);
+            bdepth = std::max(bdepth, bsize[l]);
+          }
+        }
+        // Transpose into the chunk's buffer: entry k of lane l at k * kLanes + l.
+        int32_t* f = room(ch.fluid, fluid_used + depth * kLanes) + fluid_used;
+        for (uint32_t k = 0; k < depth; ++k) {
+          for (size_t l = 0; l < kLanes; ++l) {
+            const bool real = l < lanes && k < fluid_size_[i0 + l];
+            f[k * kLanes + l] =
+                real ? ln.fluid[l][k] : static_cast<int32_t>(l < lanes ? i0 + l : i0);
+          }
+        }
+        fluid_start_[g] = static_cast<uint32_t>(fluid_used);
+        fluid_depth_[g] = depth;
+        fluid_used += depth * kLanes;
+        float* b = room(ch.boundary, boundary_used + bdepth * 4 * kLanes) + boundary_used;
+        for (uint32_t k = 0; k < bdepth; ++k) {
+          for (size_t q = 0; q < 4; ++q) {
+            for (size_t l = 0; l < kLanes; ++l) {
+              const bool real = l < lanes && k < bsize[l];
+              b[(k * 4 + q) * kLanes + l] = real    ? ln.boundary[l][q * bstride[l] + k]
+                                            : q < 3 ? kFar
+                                                    : 0.0f;
+            }
+          }
+        }
+        boundary_start_[g] = static_cast<uint32_t>(boundary_used);
+        boundary_depth_[g] = bdepth;
+        boundary_used += bdepth * 4 * kLanes;
+      }
+    }
+  }
+}
+
+size_t NeighborLists::memory_bytes() const {
+  size_t b = (fluid_start_.capacity() + fluid_depth_.capacity() + boundary_start_.capacity() +
+              boundary_depth_.capacity() + fluid_size_.capacity()) *
+             sizeof(uint32_t);
+  for (const Chunk& ch : chunks_) {
+    b += ch.fluid.capacity() * sizeof(int32_t) + ch.boundary.capacity() * sizeof(float);
+  }
+  for (const Lanes& ln : lanes_) {
+    b += ln.r2.capacity() * sizeof(float) + ln.slots.capacity() * sizeof(int32_t);
+    for (const auto& v : ln.fluid) b += v.capacity() * sizeof(int32_t);
+    for (const auto& v : ln.boundary) b += v.capacity() * sizeof(float);
+  }
+  return b;
+}
+
+}  // namespace sph::detail
