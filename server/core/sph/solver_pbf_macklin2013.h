@@ -34,9 +34,11 @@
 //
 // Neighbours: Simulation::step calls predict(), sorts by cell on x*, then step(), for each of
 // pbf_substeps substeps (sph/solver.h); the start positions x_ travel through the sort in
-// sorted_arrays(). The grid is not rebuilt between iterations (the corrections are small
-// against h), as in the paper. Every sum is a gather in slot order (fluid_pass.h), so results
-// are bitwise independent of the thread count.
+// sorted_arrays(). As in the paper, the neighbours are found once per substep, at x*, and
+// kept through the iterations (src/neighbor_lists.h): every pass loops over each particle's
+// listed pairs (~30 within h instead of ~216 in the 27 cells) and recomputes r from the
+// current positions; a pair that comes within h during the iterations is missed. Every sum
+// runs in list order, so results are bitwise independent of the thread count.
 //
 // state.density holds the density at the corrected positions (the last pass, with the
 // boundary's share), state.pressure -rho0 lambda / dt^2 of the last iteration (the pressure
@@ -78,7 +80,7 @@ class SolverPbfMacklin2013 final : public Solver {
   std::vector<float> x0_, y0_, z0_;     // positions at the start of the substep (sorted)
   std::vector<float> lambda_;           // lambda_i of eq. (11)
   std::vector<float> gbx_, gby_, gbz_;  // sum_b V_b grad W_ib at the iteration's positions
-  std::vector<float> dx_, dy_, dz_;     // position corrections of eq. (14)
+  std::vector<float> dx_, dy_, dz_;     // x* + dp of eq. (14), then v + XSPH; swapped in
   std::vector<float> wx_, wy_, wz_;     // vorticity omega_i of eq. (15)
   std::vector<float> wmag_;             // |omega_i|
   std::vector<float> err_;              // max(rho/rho0 - 1, 0) after the iterations
