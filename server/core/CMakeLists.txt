@@ -25,3 +25,7 @@ target_link_libraries(sph_core PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::
 # division the whole force loop then stayed scalar (an AVX2 build ran ~5x slower). Nothing in
 # the core reads or traps floating-point exceptions.
 target_compile_options(sph_core PRIVATE -fno-math-errno -fno-trapping-math)
+# PBF's 16-lane vectors (64 bytes): without AVX-512, GCC warns that passing them changes the
+# ABI. The helpers are internal to the file (anonymous namespace), so no call crosses an ABI
+# boundary.
+set_source_files_properties(src/solver_pbf_macklin2013.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
