@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package the project needs (build, tests, demo, viewer, tools).
+# Installs every Debian package the project needs (build, tests, demo, viewer, tools, and clang
+# with its libFuzzer runtime and OpenMP for the fuzz preset).
 # One list, used by the README's commands, .ci/run and docker/Dockerfile alike.
 # Usage: scripts/install-deps.sh [--core]   (--core: only what the SPH core and its tests need)
 set -euo pipefail
@@ -14,6 +15,7 @@ full_packages=(
   python3 python3-zmq python3-flatbuffers python3-numpy python3-matplotlib
   libglfw3-dev libglm-dev python3-glad libimgui-dev libstb-dev
   xvfb xauth libgl1-mesa-dri libegl-mesa0 mesa-utils
+  clang libclang-rt-14-dev libomp-dev
 )
 
 packages=("${full_packages[@]}")

@@ -1,3 +1,10 @@
+# The fuzz preset builds only the libFuzzer targets (tests/fuzz) and runs nothing else.
+option(SPH_FUZZ "Build only the libFuzzer targets of tests/fuzz (the fuzz preset)" OFF)
+if(SPH_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
