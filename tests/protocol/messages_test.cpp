@@ -6,6 +6,7 @@
 #include "sph/protocol/reply_codec.h"
 #include "sph/protocol/request_codec.h"
 #include "sph/protocol/text.h"
+#include "sph/protocol/verify.h"
 #include "sph/protocol/version.h"
 
 namespace sph::protocol {
@@ -56,6 +57,35 @@ TEST(Messages, ABodylessRequestIsMalformedButKeepsItsRequestId) {
   EXPECT_EQ(id, 77u);
   EXPECT_EQ(verify_request(Bytes{1, 2, 3}, &e, &id), nullptr);
   EXPECT_EQ(id, 0u);  // not verifiable: no id to trust
+}
+
+// Found by fuzz_reply and fuzz_event: the FlatBuffers Verifier passes a union type whose body
+// is absent, and decode_reply / decode_event then called through a null body (a hostile
+// server or relay could crash the viewer or sphctl). Such buffers are rejected.
+TEST(Messages, ABodyTypeWithoutABodyIsRejected) {
+  {
+    flatbuffers::FlatBufferBuilder fbb;
+    wire::ControlReplyBuilder rb(fbb);
+    rb.add_request_id(13);
+    rb.add_body_type(wire::ReplyBody_StatusReply);
+    wire::FinishControlReplyBuffer(fbb, rb.Finish());
+    const Bytes b(fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize());
+    EXPECT_FALSE(decode_reply(b.data(), b.size()).has_value());
+    EXPECT_EQ(verify_reply(b), nullptr);
+  }
+  for (const auto type :
+       {wire::EventBody_ParamsChanged, wire::EventBody_RunStateChanged, wire::EventBody_SceneLoaded,
+        wire::EventBody_Warning, wire::EventBody_StatsUpdate}) {
+    flatbuffers::FlatBufferBuilder fbb;
+    wire::EventBuilder eb(fbb);
+    eb.add_protocol_major(kProtocolMajor);
+    eb.add_sequence(5);
+    eb.add_body_type(type);
+    wire::FinishEventBuffer(fbb, eb.Finish());
+    const Bytes b(fbb.GetBufferPointer(), fbb.GetBufferPointer() + fbb.GetSize());
+    EXPECT_FALSE(decode_event(b.data(), b.size()).has_value()) << wire::EnumNameEventBody(type);
+    EXPECT_EQ(verify_event(b), nullptr) << wire::EnumNameEventBody(type);
+  }
 }
 
 TEST(Messages, ErrorReplyDecodesWithItsCodeName) {

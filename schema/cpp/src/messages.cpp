@@ -259,6 +259,8 @@ std::optional<Reply> decode_reply(const void* data, size_t size) {
   fb::Verifier verifier(static_cast<const uint8_t*>(data), size);
   if (!wire::VerifyControlReplyBuffer(verifier)) return std::nullopt;
   const wire::ControlReply* r = wire::GetControlReply(data);
+  // The Verifier passes a body type without a body (a null table verifies): malformed here.
+  if (r->body_type() != wire::ReplyBody_NONE && r->body() == nullptr) return std::nullopt;
 
   Reply out;
   out.request_id = r->request_id();
@@ -308,6 +310,8 @@ std::optional<Event> decode_event(const void* data, size_t size) {
   if (!wire::VerifyEventBuffer(verifier)) return std::nullopt;
   const wire::Event* e = wire::GetEvent(data);
   if (e->protocol_major() != kProtocolMajor) return std::nullopt;
+  // The Verifier passes a body type without a body (a null table verifies): malformed here.
+  if (e->body_type() != wire::EventBody_NONE && e->body() == nullptr) return std::nullopt;
 
   Event out;
   out.sequence = e->sequence();

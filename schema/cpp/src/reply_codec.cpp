@@ -28,7 +28,11 @@ const wire::ControlReply* verify_reply(std::span<const uint8_t> bytes) {
   if (bytes.size() < 8 || !wire::ControlReplyBufferHasIdentifier(bytes.data())) return nullptr;
   flatbuffers::Verifier verifier(bytes.data(), bytes.size());
   if (!wire::VerifyControlReplyBuffer(verifier)) return nullptr;
-  return wire::GetControlReply(bytes.data());
+  const wire::ControlReply* reply = wire::GetControlReply(bytes.data());
+  // The Verifier passes a body type without a body (a null table verifies): callers read the
+  // body their type names, so that is malformed. Unknown types with a body stay accepted.
+  if (reply->body_type() != wire::ReplyBody_NONE && reply->body() == nullptr) return nullptr;
+  return reply;
 }
 
 }  // namespace sph::protocol

@@ -29,7 +29,8 @@ Bytes finish_reply(flatbuffers::FlatBufferBuilder& fbb, const ReplyHead& head,
 
 Bytes encode_error_reply(uint64_t request_id, const WireError& error, uint64_t applied_step = 0);
 
-// Identifier and Verifier check; nullptr when the buffer is not a valid ControlReply.
+// Identifier and Verifier check; nullptr when the buffer is not a valid ControlReply (a body
+// type without a body is not).
 const wire::ControlReply* verify_reply(std::span<const uint8_t> bytes);
 
 }  // namespace sph::protocol

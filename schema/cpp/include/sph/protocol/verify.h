@@ -14,7 +14,7 @@ namespace sph::protocol {
 // nullptr when the buffer is not a valid Frame.
 const wire::Frame* verify_frame(std::span<const uint8_t> bytes);
 
-// nullptr when the buffer is not a valid Event.
+// nullptr when the buffer is not a valid Event (a body type without a body is not).
 const wire::Event* verify_event(std::span<const uint8_t> bytes);
 
 }  // namespace sph::protocol
