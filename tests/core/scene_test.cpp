@@ -127,6 +127,17 @@ TEST(Scenes, SyntaxErrorsGiveLineAndColumn) {
   EXPECT_EQ(m.find("json.exception"), std::string::npos) << m;
 }
 
+// Found by fuzz_scene: a number too large for a double is no parse_error but out_of_range,
+// which escaped parse_scene (std::terminate in any caller without a catch-all).
+TEST(Scenes, NumberOverflowIsASceneError) {
+  auto r = sph::parse_scene(R"({"domain": {"min": [0, 0, 0], "max": [1e400, 1, 1]}})", "big.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, sph::ErrorCode::kSceneError);
+  const std::string& m = r.error().message;
+  EXPECT_NE(m.find("big.json"), std::string::npos) << m;
+  EXPECT_NE(m.find("number overflow"), std::string::npos) << m;
+}
+
 TEST(Scenes, FileErrorsNameTheFile) {
   auto missing = sph::load_scene_file("/nonexistent/dir/scene.json");
   ASSERT_FALSE(missing.ok());

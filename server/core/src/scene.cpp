@@ -165,6 +165,13 @@ std::string syntax_error_text(const json::parse_error& e) {
   return at == std::string::npos ? what : what.substr(at + 4);
 }
 
+// nlohmann's what() without its "[json.exception.<kind>.<id>] " prefix.
+std::string exception_text(const json::exception& e) {
+  const std::string what = e.what();
+  const size_t end = what.find("] ");
+  return end == std::string::npos ? what : what.substr(end + 2);
+}
+
 }  // namespace
 
 Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
@@ -174,6 +181,9 @@ Result<Scene> parse_scene(std::string_view json_text, std::string_view source) {
     j = json::parse(json_text.begin(), json_text.end());
   } catch (const json::parse_error& e) {
     return r.fail("(document)", "not valid JSON: " + syntax_error_text(e));
+  } catch (const json::exception& e) {
+    // The parser throws others too: out_of_range.406 for a number beyond a double (1e400).
+    return r.fail("(document)", "not valid JSON: " + exception_text(e));
   }
   if (!j.is_object()) return r.fail("(document)", "expected a JSON object");
   if (auto s = r.check_keys(
