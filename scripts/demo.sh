@@ -5,10 +5,12 @@
 # Usage: scripts/demo.sh [SCENE]     (SPH_DEMO_SECONDS=N stops after N seconds)
 #
 # The demo runs in real time: Position Based Fluids (pbf_macklin2013) at 1/60 s a step, the
-# solver made for interactive fluids, on the scene's own particles headless (dam_break: 31k)
-# and at a coarser spacing when the viewer shares the machine (Mesa's llvmpipe renders on the
-# same cores). SPH_DEMO_SOLVER and SPH_DEMO_SPACING override the choice; the server's status
-# line shows the x-realtime figure, and it says so if it cannot keep up.
+# solver made for interactive fluids, at the largest particle count a 2-core machine keeps at
+# 1x (bench/demo_realtime.sh measured dam_break: 1.07x at spacing 0.022, 11.7k particles,
+# headless; 1.01x at 0.025, 8.2k, beside the viewer, whose Mesa llvmpipe renders on the same
+# cores). SPH_DEMO_SOLVER and SPH_DEMO_SPACING override the choice (SPH_DEMO_SPACING=scene keeps
+# the scene's own); the status line shows the x-realtime figure, and the server says so if it
+# cannot keep up.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scene=${1:-dam_break}
@@ -16,6 +18,12 @@ seconds=${SPH_DEMO_SECONDS:-0}
 solver=${SPH_DEMO_SOLVER:-pbf_macklin2013}
 physics=(--set "solver=$solver")
 [ "$solver" = pbf_macklin2013 ] && physics+=(--set time_step=0.0166667)
+# spacing_for HEADLESS_DEFAULT: the --set for the particle spacing, if any.
+spacing_for() {
+  local s=${SPH_DEMO_SPACING:-$1}
+  [ "$solver" = pbf_macklin2013 ] || s=${SPH_DEMO_SPACING:-scene}
+  [ "$s" = scene ] || echo "particle_spacing=$s"
+}
 
 scripts/install-deps.sh
 cmake --preset release >/dev/null
@@ -36,7 +44,8 @@ limit=()
 
 if [ -z "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
   # No display: the server alone, with its status line once a second (Ctrl-C stops it).
-  [ -n "${SPH_DEMO_SPACING:-}" ] && server_args+=(--set "particle_spacing=$SPH_DEMO_SPACING")
+  spacing=$(spacing_for 0.022)
+  [ -n "$spacing" ] && server_args+=(--set "$spacing")
   echo "no display: running sph-server headless (Ctrl-C to stop)"
   if [ -t 2 ]; then
     "${limit[@]}" "$bin/server/app/sph-server" "${server_args[@]}" || true
@@ -51,8 +60,9 @@ if [ -z "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
   exit 0
 fi
 
-# With the viewer on the same cores: the coarser spacing measured to keep 1x (README).
-server_args+=(--set "particle_spacing=${SPH_DEMO_SPACING:-0.02}")
+# With the viewer on the same cores: the coarser spacing measured to keep 1x.
+spacing=$(spacing_for 0.025)
+[ -n "$spacing" ] && server_args+=(--set "$spacing")
 "$bin/server/app/sph-server" "${server_args[@]}" --log-level warn &
 server=$!
 trap 'kill $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
