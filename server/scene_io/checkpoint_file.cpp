@@ -49,7 +49,7 @@ struct Writer {
   }
   template <class T>
   void put_array(const std::vector<T>& v) {
-    bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void section(uint32_t t, const std::string& payload) {
     put(t);
@@ -63,6 +63,7 @@ struct Reader {
   const std::string& bytes;
   size_t at = 0;
   bool take(void* out, size_t n) {
+    if (n == 0) return true;  // an empty array's data() may be null: no memcpy at all
     if (bytes.size() - at < n) return false;
     std::memcpy(out, bytes.data() + at, n);
     at += n;

@@ -1,5 +1,7 @@
 // A new user's first hour at the command line: every usage error of sph-server is one line
 // saying what and why, with exit code 2; sphctl's tables and values say what they mean.
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "test_session.h"
@@ -90,6 +92,14 @@ TEST(Sphctl, ParamsTableIsAlignedAndSaysWhenAParameterApplies) {
   }
   EXPECT_GT(rows, 20);
   EXPECT_EQ(out.find("NeedsReset"), std::string::npos) << out;
+
+  // A broken local scene file is refused with its name (it travels inline, labelled).
+  const std::string broken =
+      (std::filesystem::temp_directory_path() / "sph_broken_cli.json").string();
+  std::ofstream(broken) << "{\"domain\": 3}";
+  EXPECT_EQ(ctl({"load", broken}, &out), 10 + wire::ErrorCode_SCENE_ERROR) << out;
+  std::filesystem::remove(broken);
+  EXPECT_NE(out.find("'" + broken + "' (sent inline)"), std::string::npos) << out;
 
   // Hexadecimal is not a number here (strtod would have read 0x10 as 16).
   EXPECT_EQ(ctl({"set", "viscosity=0x10"}, &out), 10 + wire::ErrorCode_WRONG_TYPE) << out;

@@ -232,7 +232,7 @@ int cmd_load(const GlobalOptions& g, const std::string& scene) {
   }
   const Exchange ex = send_request(g, [&](uint64_t id) {
     return json.empty() ? protocol::encode_load_scene_name(id, scene)
-                        : protocol::encode_load_scene_json(id, json);
+                        : protocol::encode_load_scene_json(id, json, scene);
   });
   if (ex.code == kExitOk && !g.json) std::printf("%s\n", str(ex.get()->message()).c_str());
   return ex.code;

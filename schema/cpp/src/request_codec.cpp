@@ -95,10 +95,11 @@ Bytes encode_restore(uint64_t request_id, std::string_view name) {
   return finish(fbb, request_id, wire::Request_Restore, wire::CreateRestore(fbb, n));
 }
 
-Bytes encode_load_scene_json(uint64_t request_id, std::string_view json) {
-  flatbuffers::FlatBufferBuilder fbb(json.size() + 128);
+Bytes encode_load_scene_json(uint64_t request_id, std::string_view json, std::string_view source) {
+  flatbuffers::FlatBufferBuilder fbb(json.size() + source.size() + 128);
+  const auto n = source.empty() ? 0 : fbb.CreateString(source);
   const auto j = fbb.CreateString(json);
-  return finish(fbb, request_id, wire::Request_LoadScene, wire::CreateLoadScene(fbb, 0, j));
+  return finish(fbb, request_id, wire::Request_LoadScene, wire::CreateLoadScene(fbb, n, j));
 }
 
 Bytes encode_set_color_field(uint64_t request_id, wire::ColorField field) {

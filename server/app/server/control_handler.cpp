@@ -39,7 +39,12 @@ bool is_listed_scene(const std::string& name) {
 Result<Scene> read_scene(const wire::LoadScene& req) {
   try {
     if (req.json() && req.json()->size() > 0) {
-      return parse_scene(req.json()->string_view(), "<inline scene>");
+      // The client's label (its file name) goes into the error as text, escaped.
+      const std::string source =
+          req.name() && req.name()->size() > 0
+              ? "'" + protocol::escape_unprintable(req.name()->str()) + "' (sent inline)"
+              : "<inline scene>";
+      return parse_scene(req.json()->string_view(), source);
     }
     if (req.name() && req.name()->size() > 0) return sph::load_scene(req.name()->str());
   } catch (const std::exception& e) {

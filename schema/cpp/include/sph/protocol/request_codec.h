@@ -27,7 +27,9 @@ Bytes encode_load_scene_name(uint64_t request_id, std::string_view name);
 // A checkpoint in the server's --data-dir, by name (no path).
 Bytes encode_checkpoint(uint64_t request_id, std::string_view name);
 Bytes encode_restore(uint64_t request_id, std::string_view name);
-Bytes encode_load_scene_json(uint64_t request_id, std::string_view json);
+// An inline scene; source (a client's file name, say) labels it in the server's errors.
+Bytes encode_load_scene_json(uint64_t request_id, std::string_view json,
+                             std::string_view source = {});
 Bytes encode_list_scenes(uint64_t request_id);
 Bytes encode_get_status(uint64_t request_id);
 Bytes encode_set_color_field(uint64_t request_id, wire::ColorField field);
