@@ -1,9 +1,13 @@
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
+# main() of every benchmark program: process start-up, then Google Benchmark.
+add_library(sph_bench_main STATIC bench_main.cpp)
+target_link_libraries(sph_bench_main PUBLIC benchmark::benchmark PRIVATE sph_runtime sph_build_flags)
+
 # Core: full step and neighbour search on lattice blocks at spacing h/2.
 add_executable(sph_bench_core core_bench.cpp)
-target_link_libraries(sph_bench_core PRIVATE sph_core sph_runtime Threads::Threads benchmark::benchmark sph_build_flags)
+target_link_libraries(sph_bench_core PRIVATE sph_core sph_bench_main Threads::Threads sph_build_flags)
 
 foreach(dir protocol solvers)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

@@ -16,7 +16,6 @@
 
 #include "sph/neighbor_grid.h"
 #include "sph/neighborhood.h"
-#include "sph/runtime/openmp_startup.h"
 #include "sph/scene.h"
 #include "sph/simulation.h"
 
@@ -179,13 +178,3 @@ BENCHMARK(BM_FullStepThreads)
     ->Args({100'000, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-
-// The benchmarks run with the start-up every program of ours has (passive OpenMP waiting).
-int main(int argc, char** argv) {
-  sph::runtime::prefer_passive_openmp(argv);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

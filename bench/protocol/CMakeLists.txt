@@ -5,5 +5,5 @@ if(NOT TARGET sph_server)
   return()
 endif()
 add_executable(sph_bench_protocol protocol_bench.cpp)
-target_link_libraries(sph_bench_protocol PRIVATE sph_server sph_client sph_runtime benchmark::benchmark
+target_link_libraries(sph_bench_protocol PRIVATE sph_server sph_client sph_bench_main
                       sph_build_flags)

@@ -15,7 +15,6 @@
 #include "sph/protocol/clock.h"
 #include "sph/protocol/reply_codec.h"
 #include "sph/protocol/verify.h"
-#include "sph/runtime/openmp_startup.h"
 #include "sph/server/server.h"
 
 namespace {
@@ -174,13 +173,3 @@ void BM_StepRate(benchmark::State& state) {
 BENCHMARK(BM_StepRate)->Arg(0)->Arg(4)->Arg(0)->Arg(4)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
-
-// The benchmarks run with the start-up every program of ours has (passive OpenMP waiting).
-int main(int argc, char** argv) {
-  sph::runtime::prefer_passive_openmp(argv);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "sph/runtime/openmp_startup.h"
 #include "sph/scene.h"
 #include "sph/scene_files.h"
 #include "sph/simulation.h"
@@ -111,13 +110,3 @@ BENCHMARK_CAPTURE(BM_SolverStep, pbf_macklin2013_8x2, std::string("pbf_macklin20
     ->UseRealTime();
 
 }  // namespace
-
-// The benchmarks run with the start-up every program of ours has (passive OpenMP waiting).
-int main(int argc, char** argv) {
-  sph::runtime::prefer_passive_openmp(argv);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -1,7 +1,10 @@
 // Checkpoint and restart through the real binary: N steps with --checkpoint, then --restore
 // and M more steps in a new process, end in the state of N + M steps in one run (the summary
 // line's state_hash), for every solver; SIGTERM and --checkpoint-every write one too; a
-// broken file is refused with one line naming it.
+// broken file is refused with one line naming it. One solver thread, as every integration
+// test: the suite also runs under ThreadSanitizer, which cannot follow Debian's libgomp (not
+// built with it) and reports its reductions as races. Thread counts are the core tests'
+// (tests/core/checkpoint_test.cpp: 1 and 2 threads through a file).
 #include <signal.h>
 
 #include <filesystem>
@@ -46,13 +49,13 @@ TEST(CheckpointRestart, ContinuesBitForBitInANewProcess) {
     };
     const std::string file = temp_path("restart.ckpt");
     std::string straight, first, resumed;
-    ASSERT_EQ(run_program(with({"--steps", "40", "--threads", "2"}), 30000ms, &straight), 0)
+    ASSERT_EQ(run_program(with({"--steps", "40", "--threads", "1"}), 30000ms, &straight), 0)
         << straight;
     ASSERT_EQ(run_program(with({"--steps", "25", "--threads", "1", "--checkpoint", file}), 30000ms,
                           &first),
               0)
         << first;
-    ASSERT_EQ(run_program(batch_args({"--restore", file, "--steps", "15", "--threads", "2"}),
+    ASSERT_EQ(run_program(batch_args({"--restore", file, "--steps", "15", "--threads", "1"}),
                           30000ms, &resumed),
               0)
         << resumed;

@@ -132,11 +132,11 @@ TEST(Sphctl, WatchExitsZeroOnSigtermAndSigint) {
   }
 }
 
-// sph-server --steps N ends with one summary line; its state_hash compares runs bit for bit,
-// across processes and thread counts.
+// sph-server --steps N ends with one summary line; its state_hash compares runs bit for bit
+// across processes (thread counts: tests/core, in-process; see checkpoint_test.cpp for why).
 TEST(ServerCli, BatchRunEndsWithASummaryLineThatComparesRuns) {
-  auto batch = [](const std::string& threads, std::string* out) {
-    return run_program({SPH_SERVER_EXE, "--scene", "tiny", "--steps", "50", "--threads", threads,
+  auto batch = [](std::string* out) {
+    return run_program({SPH_SERVER_EXE, "--scene", "tiny", "--steps", "50", "--threads", "1",
                         "--frames", "tcp://127.0.0.1:*", "--events", "tcp://127.0.0.1:*",
                         "--control", "tcp://127.0.0.1:*", "--log-level", "warn"},
                        30000ms, out);
@@ -147,17 +147,15 @@ TEST(ServerCli, BatchRunEndsWithASummaryLineThatComparesRuns) {
     return line == std::string::npos || at == std::string::npos ? std::string()
                                                                 : out.substr(at + 11, 16);
   };
-  std::string one, again, two;
-  ASSERT_EQ(batch("1", &one), 0) << one;
-  ASSERT_EQ(batch("1", &again), 0) << again;
-  ASSERT_EQ(batch("2", &two), 0) << two;
+  std::string one, again;
+  ASSERT_EQ(batch(&one), 0) << one;
+  ASSERT_EQ(batch(&again), 0) << again;
   EXPECT_NE(one.find("sph-server done steps=50 "), std::string::npos) << one;
   EXPECT_NE(one.find(" particles=768 "), std::string::npos) << one;
   const std::string h = hash_of(one);
   ASSERT_EQ(h.size(), 16u) << one;
   EXPECT_EQ(h.find_first_not_of("0123456789abcdef"), std::string::npos) << h;
   EXPECT_EQ(hash_of(again), h);
-  EXPECT_EQ(hash_of(two), h) << "2 threads gave another state";
 }
 
 }  // namespace

@@ -344,22 +344,30 @@ Bytes ControlHandler::load_scene(const wire::LoadScene& req, ReplyHead head, con
   auto sim = Simulation::create(scene.value(), options_.threads);
   if (!sim) return status_reply(head, codec::to_wire(sim.error()));
 
+  replace_simulation(std::move(sim.value()), scene.value().name, "LoadScene", head, env);
+  log_.info("loaded scene '" + state_.scene_name + "' (" +
+            std::to_string(state_.sim->particles().size()) + " particles)");
+  return status_reply(head, {wire::ErrorCode_OK, "loaded scene '" + state_.scene_name + "'", {}});
+}
+
+void ControlHandler::replace_simulation(std::unique_ptr<Simulation> sim,
+                                        const std::string& scene_name, const char* by,
+                                        ReplyHead& head, const Envelope& env) {
   // Only now, with the new simulation built, does anything change.
   if (state_.run_state == wire::RunState_Stepping) {
-    finish_stepping(wire::ErrorCode_OK, "interrupted by LoadScene");
+    finish_stepping(wire::ErrorCode_OK, std::string("interrupted by ") + by);
     set_run_state(wire::RunState_Paused);
   }
-  state_.sim = std::move(sim.value());
+  state_.sim = std::move(sim);
   // An inline scene's name is the client's text: it reaches the log, events and frames escaped.
-  const std::string& name = scene.value().name;
-  state_.scene_name = protocol::is_printable_utf8(name) ? name : protocol::escape_unprintable(name);
+  state_.scene_name = protocol::is_printable_utf8(scene_name)
+                          ? scene_name
+                          : protocol::escape_unprintable(scene_name);
   state_.repace = true;
-  head.applied_step = 0;
+  head.applied_step = state_.sim->step_count();
   const auto count = static_cast<uint32_t>(state_.sim->particles().size());
-  log_.info("loaded scene '" + state_.scene_name + "' (" + std::to_string(count) + " particles)");
   emit_event(events_.scene_loaded(state_.scene_name, count));
   emit_event(events_.params_changed(state_.sim->params(), head.request_id, client_name(env), true));
-  return status_reply(head, {wire::ErrorCode_OK, "loaded scene '" + state_.scene_name + "'", {}});
 }
 
 namespace {
@@ -418,20 +426,8 @@ Bytes ControlHandler::restore(const wire::Restore& req, ReplyHead head, const En
   auto sim = Simulation::restore(read.value(), options_.threads);
   if (!sim) return status_reply(head, codec::to_wire(sim.error()));
 
-  // Only now, with the restored simulation built, does anything change.
-  if (state_.run_state == wire::RunState_Stepping) {
-    finish_stepping(wire::ErrorCode_OK, "interrupted by Restore");
-    set_run_state(wire::RunState_Paused);
-  }
-  state_.sim = std::move(sim.value());
-  const std::string& name = read.value().scene.name;
-  state_.scene_name = protocol::is_printable_utf8(name) ? name : protocol::escape_unprintable(name);
-  state_.repace = true;
-  head.applied_step = state_.sim->step_count();
-  const auto count = static_cast<uint32_t>(state_.sim->particles().size());
+  replace_simulation(std::move(sim.value()), read.value().scene.name, "Restore", head, env);
   log_.info("restored checkpoint " + path + " at step " + std::to_string(head.applied_step));
-  emit_event(events_.scene_loaded(state_.scene_name, count));
-  emit_event(events_.params_changed(state_.sim->params(), head.request_id, client_name(env), true));
   return status_reply(head, {wire::ErrorCode_OK,
                              "restored checkpoint '" + req.name()->str() + "' at step " +
                                  std::to_string(head.applied_step),

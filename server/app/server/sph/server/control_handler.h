@@ -44,6 +44,10 @@ class ControlHandler {
   protocol::Bytes load_scene(const wire::LoadScene& req, protocol::ReplyHead head,
                              const Envelope& env);
   protocol::Bytes list_scenes(protocol::ReplyHead head);
+  // Puts sim in place of the running simulation (LoadScene, Restore): ends a Step in progress,
+  // re-anchors the pacing and tells every client (SceneLoaded, ParamsChanged).
+  void replace_simulation(std::unique_ptr<Simulation> sim, const std::string& scene_name,
+                          const char* by, protocol::ReplyHead& head, const Envelope& env);
   // The file of a Checkpoint/Restore name in --data-dir, or "" with the error to answer.
   std::string checkpoint_path(const flatbuffers::String* name, protocol::WireError& error) const;
   protocol::Bytes checkpoint(const wire::Checkpoint& req, protocol::ReplyHead head);
