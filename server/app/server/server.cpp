@@ -11,18 +11,30 @@ Server::~Server() {
   stop();
 }
 
-Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logger& log) {
-  std::unique_ptr<Server> server(new Server(options, log));
-  if (!options.restore_path.empty()) return open_restored(std::move(server), options, log);
-  auto scene = load_scene(options.scene);
-  if (!scene) return scene.error();
+namespace {
+
+// The --set NAME=VALUE assignments as one batch, or the first that does not read.
+Result<std::vector<ParamUpdate>> param_overrides(const ServerOptions& options) {
   std::vector<ParamUpdate> overrides;
   for (const std::string& text : options.param_overrides) {
     auto update = parse_param_assignment(text);
     if (!update) return Error{update.error().code, "--set: " + update.error().message, "set"};
     overrides.push_back(update.value());
   }
-  if (auto p = apply_param_updates(scene.value().params, overrides); p) {
+  return overrides;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Server>> Server::open(const ServerOptions& options, Logger& log) {
+  std::unique_ptr<Server> server(new Server(options, log));
+  if (!options.restore_path.empty()) return open_restored(std::move(server), options, log);
+  auto scene = load_scene(options.scene);
+  if (!scene) return scene.error();
+  auto overrides = param_overrides(options);
+  if (!overrides) return overrides.error();
+  // Over the scene's own parameters, before the one seeding.
+  if (auto p = apply_param_updates(scene.value().params, overrides.value()); p) {
     scene.value().params = p.value();
   } else {
     return Error{p.error().code, "--set: " + p.error().message, "set"};
@@ -39,17 +51,10 @@ Result<std::unique_ptr<Server>> Server::open_restored(std::unique_ptr<Server> se
   auto sim = Simulation::restore(checkpoint.value(), options.threads);
   if (!sim) return sim.error();
   // --set on top of a checkpoint is a deliberate change of the run: applied as a batch.
-  std::vector<ParamUpdate> overrides;
-  for (const std::string& text : options.param_overrides) {
-    auto update = parse_param_assignment(text);
-    if (!update) return Error{update.error().code, "--set: " + update.error().message, "set"};
-    overrides.push_back(update.value());
-  }
-  // Only when there are some: any parameter change restarts DFSPH's warm start.
-  if (!overrides.empty()) {
-    if (auto changed = sim.value()->set_params(overrides); !changed) {
-      return Error{changed.error().code, "--set: " + changed.error().message, "set"};
-    }
+  auto overrides = param_overrides(options);
+  if (!overrides) return overrides.error();
+  if (auto changed = sim.value()->set_params(overrides.value()); !changed) {
+    return Error{changed.error().code, "--set: " + changed.error().message, "set"};
   }
   log.info("restored " + options.restore_path + " at step " +
            std::to_string(sim.value()->step_count()));

@@ -71,6 +71,9 @@ Result<std::unique_ptr<Simulation>> Simulation::restore(const Checkpoint& c, int
 }
 
 Result<Simulation::ParamChange> Simulation::set_params(std::span<const ParamUpdate> updates) {
+  // An empty batch changes nothing, not even what a solver carries between steps (resize()
+  // below restarts DFSPH's warm start): a restored run with no --set continues bit for bit.
+  if (updates.empty()) return ParamChange{};
   auto next = apply_param_updates(params_, updates);
   if (!next) return next.error();
   ParamChange change;
