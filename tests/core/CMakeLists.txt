@@ -12,6 +12,7 @@ add_executable(sph_core_tests
   emitter_test.cpp
   probe_test.cpp
   device_backend_test.cpp
+  verlet_lists_test.cpp
 )
 target_link_libraries(sph_core_tests PRIVATE sph_core sph_scene_io sph_test_main sph_build_flags)
 target_compile_definitions(sph_core_tests PRIVATE SPH_TEST_SCENE_DIR="${SPH_SCENE_DIR}")

@@ -257,12 +257,13 @@ TEST(Physics, BlowUpIsDetectedAndReported) {
 }
 
 // A constant per particle, not one that grows with the scene: the state (48 bytes), the sort's
-// buffers, and the Müller solver's neighbour lists (4 bytes a neighbour) with a 32-byte record
-// of each slot for the force loop, ~225 bytes on the dam break.
+// buffers, and the Müller solver's Verlet lists (4 bytes a slot within h + 0.1 h, about 1.6
+// times those within h, and a bit for each) with a 32-byte record and a 16-byte position of
+// each slot for the pair loops, ~273 bytes on the dam break.
 TEST(Physics, MemoryPerParticleIsBounded) {
   auto sim = simulation(sph::test::shipped_scene("dam_break"));
   sim->step();
-  EXPECT_LE(sim->memory_bytes_per_particle(), 260.0);
+  EXPECT_LE(sim->memory_bytes_per_particle(), 290.0);
 }
 
 }  // namespace

@@ -75,6 +75,17 @@ class Solver {
                        int /*threads*/) {}
   // Per-particle arrays (of the state's size) that the sort must permute along with the state.
   virtual std::span<std::vector<float>* const> sorted_arrays() { return {}; }
+
+  // Plain path (substeps() == 0): called before each step; true when the particles must be
+  // sorted into grid order first, which is the default (every step). A solver that keeps its
+  // neighbour lists from step to step (Müller's Verlet lists) says no while they hold; its
+  // step() then uses neither the grid nor the slot order of a sort.
+  virtual bool needs_sort(const Params&, size_t /*particles*/) { return true; }
+  // The neighbour radius the grid's cells must cover [m]: h, or h plus a list's skin.
+  virtual double search_radius(const Params& params) const { return params.smoothing_length(); }
+  // The particles were added, removed or replaced outside step(), with the count unchanged
+  // (resize() covers a new count): lists kept across steps no longer hold.
+  virtual void particles_changed() {}
 };
 
 std::unique_ptr<Solver> make_solver(SolverKind kind);

@@ -17,6 +17,9 @@ struct StepStats {
   double max_speed = 0;          // [m/s]
   double kinetic_energy = 0;     // [J]
   double avg_neighbors = 0;      // neighbours within h per particle, self excluded
+  // The particles were sorted and their neighbours searched in this step; false when the
+  // solver's lists from an earlier step still held (Müller's Verlet lists).
+  bool neighbor_search = true;
   // Blow-up guard: particles with a non-finite position or velocity, and particles outside the
   // domain. first_* is the particle's seeding id, or UINT32_MAX when the count is zero.
   uint32_t nonfinite_count = 0;

@@ -1,6 +1,10 @@
 // How the core's OpenMP loops share their iterations among a team (internal, not installed).
 #pragma once
 
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
 namespace sph::detail {
 
 // Slot loops hand out chunks of kSlotChunk slots on demand (schedule(dynamic)) instead of one
@@ -11,5 +15,55 @@ namespace sph::detail {
 // the per-thread neighbourhood copy is reused as with fixed shares, and a chunk costs one
 // atomic increment.
 inline constexpr int kSlotChunk = 512;
+
+// Hands out the chunks [0, count) of a loop among a team, as schedule(dynamic) does, but with
+// each thread starting on a share of its own: thread t takes [t count / T, (t + 1) count / T)
+// front to back, and only when that is done takes the others' chunks from their back ends.
+// With free cores every thread then handles the same slots in every pass of a step, and what
+// one pass writes the next reads from the same core's cache: with chunks dealt in turn, the
+// neighbours of half the slots were written on the other core, and moving those cache lines
+// cost the Müller step a third of its time. A thread that shares its core with another
+// process still falls behind without holding the team up: the other takes its chunks.
+// reset() runs outside the parallel region (or before a barrier); next() is thread-safe.
+class ChunkQueue {
+ public:
+  void reset(long count, int threads) {
+    if (threads != threads_) {
+      shares_ = std::make_unique<Share[]>(static_cast<size_t>(threads));
+      threads_ = threads;
+    }
+    for (int t = 0; t < threads; ++t) {
+      const auto front = static_cast<uint64_t>(count * t / threads);
+      const auto back = static_cast<uint64_t>(count * (t + 1) / threads);
+      shares_[static_cast<size_t>(t)].range.store(front << 32 | back, std::memory_order_relaxed);
+    }
+  }
+  // The next chunk for thread t, or -1 when every chunk has been taken.
+  long next(int t) {
+    for (int k = 0; k < threads_; ++k) {
+      const int owner = (t + k) % threads_;
+      std::atomic<uint64_t>& range = shares_[static_cast<size_t>(owner)].range;
+      uint64_t r = range.load(std::memory_order_relaxed);
+      for (;;) {
+        const uint64_t front = r >> 32, back = r & 0xFFFFFFFFu;
+        if (front >= back) break;
+        // Its own share from the front, another's from the back.
+        const uint64_t taken = k == 0 ? front : back - 1;
+        const uint64_t rest = k == 0 ? (front + 1) << 32 | back : front << 32 | (back - 1);
+        if (range.compare_exchange_weak(r, rest, std::memory_order_relaxed)) {
+          return static_cast<long>(taken);
+        }
+      }
+    }
+    return -1;
+  }
+
+ private:
+  struct alignas(64) Share {
+    std::atomic<uint64_t> range{0};  // front << 32 | back
+  };
+  std::unique_ptr<Share[]> shares_;
+  int threads_ = 0;
+};
 
 }  // namespace sph::detail

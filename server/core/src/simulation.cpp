@@ -178,7 +178,11 @@ void Simulation::emit_and_remove(double dt, StepStats& st) {
   st.emitted = emitted;
   st.removed = static_cast<uint32_t>(removed);
   // The solvers' per-particle arrays follow the new count (DFSPH's warm start restarts).
-  if (state_.size() != before) solver_->resize(state_.size());
+  if (state_.size() != before) {
+    solver_->resize(state_.size());
+  } else if (emitted > 0 || removed > 0) {
+    solver_->particles_changed();
+  }
 }
 
 Status Simulation::reset() {
@@ -338,7 +342,7 @@ void Simulation::sort_by_cell() {
               {std::min<double>(hi[0], d.max.x), std::min<double>(hi[1], d.max.y),
                std::min<double>(hi[2], d.max.z)}};
   }
-  grid_.configure(bounds, params_.smoothing_length(), 2 * n + 1024);
+  grid_.configure(bounds, solver_->search_radius(params_), 2 * n + 1024);
   grid_.build(state_.x.data(), state_.y.data(), state_.z.data(), n, team);
 
   // Permute the persistent arrays into slot order (density, pressure and acceleration are
@@ -397,11 +401,13 @@ const StepStats& Simulation::step() {
   }
   const SolverContext ctx{params_, scene_.domain, grid_, team, boundary};
   SolverStepInfo info;
+  bool searched = true;
   // Moving obstacles stand where they are at the start of each (sub)step.
   double pose_time = time_;
   if (boundary != nullptr) move_obstacles(pose_time);
   if (const int substeps = solver_->substeps(params_); substeps == 0) {
-    sort_by_cell();
+    searched = solver_->needs_sort(params_, state_.size());
+    if (searched) sort_by_cell();
     info = solver_->step(ctx, state_);
   } else {
     // Predict, search the neighbours where the particles will be, solve; per substep. The
@@ -454,6 +460,7 @@ const StepStats& Simulation::step() {
   // in block order, so the result is bitwise identical for any thread count.
   st.dt = info.dt;
   st.avg_neighbors = info.avg_neighbors;
+  st.neighbor_search = searched;
   st.particles = static_cast<uint32_t>(state_.size());
   st.obstacle_loads = std::move(loads);
   const size_t n = state_.size();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <omp.h>
 
@@ -16,32 +17,154 @@
 namespace sph {
 
 using muller2003::box_wall;
+using ::sph::detail::kSlotChunk;
+
+namespace {
+
+constexpr uint32_t kBlock = 16;  // Verlet list entries a mask word covers
+inline uint32_t blocks(uint32_t n) {
+  return (n + kBlock - 1) / kBlock;
+}
+constexpr int kPasses = 3;  // rebuild or fill, density, force and integration
+
+}  // namespace
+
+SolverMuller2003::SolverMuller2003() : queues_(new detail::ChunkQueue[kPasses]) {}
+SolverMuller2003::~SolverMuller2003() = default;
 
 void SolverMuller2003::resize(size_t particles) {
   records_.resize(8 * particles);
-  list_start_.resize(particles);
-  list_size_.resize(particles);
+  positions_.resize(4 * particles);
+  skin_start_.resize(particles);
+  mask_start_.resize(particles);
+  skin_size_.resize(particles);
+  skin_lists_.resize((particles + kSlotChunk - 1) / kSlotChunk);
+  pair_masks_.resize(skin_lists_.size());
+  particles_changed();
+}
+
+void SolverMuller2003::particles_changed() {
+  lists_valid_ = false;
+  positions_fresh_ = false;
+}
+
+double SolverMuller2003::search_radius(const Params& params) const {
+  return params.smoothing_length() * (1.0 + kSkinRatio);
+}
+
+bool SolverMuller2003::needs_sort(const Params& params, size_t particles) {
+  const float h = static_cast<float>(params.smoothing_length());
+  const double skin = kSkinRatio * static_cast<double>(h);
+  // NaN bounds (a blown-up state) rebuild too.
+  rebuild_ = !lists_valid_ || particles != skin_size_.size() || h != lists_h_ ||
+             !(moved_bound_ < kRebuildAt * skin);
+  return rebuild_;
 }
 
 size_t SolverMuller2003::memory_bytes() const {
-  size_t bytes = records_.capacity() * sizeof(float);
+  size_t bytes = (records_.capacity() + positions_.capacity()) * sizeof(float);
   for (const Neighborhood& nb : hoods_) bytes += nb.memory_bytes();
-  bytes += (list_start_.capacity() + list_size_.capacity()) * sizeof(uint32_t);
-  for (const auto& l : lists_) bytes += l.capacity() * sizeof(int32_t);
+  bytes +=
+      (skin_start_.capacity() + skin_size_.capacity() + mask_start_.capacity()) * sizeof(uint32_t);
+  for (const auto& l : skin_lists_) bytes += l.capacity() * sizeof(int32_t);
+  for (const auto& m : pair_masks_) bytes += m.capacity() * sizeof(uint16_t);
   for (const auto& l : hood_slots_) bytes += l.capacity() * sizeof(int32_t);
+  for (const auto& l : expanded_) bytes += l.capacity() * sizeof(int32_t);
   return bytes;
+}
+
+// The lists as they are, so that a restored run keeps them and its steps are those of the run
+// that wrote the checkpoint, bit for bit: arrays {entries (int32 bit patterns), sizes},
+// scalars {valid, h, moved bound}. Without valid lists only {0}.
+SolverState SolverMuller2003::save_state() const {
+  if (!lists_valid_) return {{}, {0.0}};
+  std::vector<float> sizes(skin_size_.size());
+  size_t total = 0;
+  for (uint32_t n : skin_size_) total += n;
+  std::vector<float> entries(total);
+  size_t at = 0;
+  for (size_t i = 0; i < skin_size_.size(); ++i) {
+    const int32_t* list = skin_lists_[i / kSlotChunk].data() + skin_start_[i];
+    std::memcpy(entries.data() + at, list, skin_size_[i] * sizeof(int32_t));
+    std::memcpy(&sizes[i], &skin_size_[i], sizeof(uint32_t));
+    at += skin_size_[i];
+  }
+  return {{std::move(entries), std::move(sizes)},
+          {1.0, static_cast<double>(lists_h_), moved_bound_}};
+}
+
+Status SolverMuller2003::load_state(const SolverState& state) {
+  const Error bad{ErrorCode::kFileError, "Müller neighbour lists do not match the particles",
+                  "solver"};
+  particles_changed();
+  if (state.arrays.empty() &&
+      (state.scalars.empty() || state.scalars == std::vector<double>{0.0})) {
+    return Ok{};
+  }
+  if (state.arrays.size() != 2 || state.scalars.size() != 3 || state.scalars[0] != 1.0) return bad;
+  const size_t n = skin_size_.size();
+  const std::vector<float>& entries = state.arrays[0];
+  const std::vector<float>& sizes = state.arrays[1];
+  if (sizes.size() != n) return bad;
+  std::vector<uint32_t> size(n);
+  size_t total = 0;
+  for (size_t i = 0; i < n; ++i) {
+    std::memcpy(&size[i], &sizes[i], sizeof(uint32_t));
+    if (size[i] > entries.size()) return bad;
+    total += size[i];
+  }
+  if (total != entries.size()) return bad;
+  size_t at = 0;
+  for (size_t c = 0; c < skin_lists_.size(); ++c) {
+    const size_t begin = c * kSlotChunk, end = std::min(n, begin + kSlotChunk);
+    size_t used = 0, words = 0;
+    for (size_t i = begin; i < end; ++i) used += size[i];
+    std::vector<int32_t>& buffer = skin_lists_[c];
+    buffer.assign(used + kBlock, static_cast<int32_t>(begin));
+    used = 0;
+    for (size_t i = begin; i < end; ++i) {
+      int32_t* list = buffer.data() + used;
+      std::memcpy(list, entries.data() + at, size[i] * sizeof(int32_t));
+      for (uint32_t e = 0; e < size[i]; ++e) {
+        if (list[e] < 0 || static_cast<size_t>(list[e]) >= n) return bad;
+      }
+      skin_start_[i] = static_cast<uint32_t>(used);
+      mask_start_[i] = static_cast<uint32_t>(words);
+      skin_size_[i] = size[i];
+      used += size[i];
+      words += blocks(size[i]);
+      at += size[i];
+    }
+    pair_masks_[c].assign(words + 1, 0);
+  }
+  const double h = state.scalars[1], bound = state.scalars[2];
+  if (!(h > 0) || !(bound >= 0)) return bad;
+  lists_h_ = static_cast<float>(h);
+  moved_bound_ = bound;
+  lists_valid_ = true;
+  return Ok{};
 }
 
 namespace {
 
-using ::sph::detail::kSlotChunk;
-
-// Where the density pass puts each slot's neighbour list and record (see the solver's members).
-struct PairLists {
+// Where the passes read and write each slot's Verlet list (see the solver's members).
+struct VerletLists {
   std::vector<std::vector<int32_t>>& lists;
+  std::vector<std::vector<uint16_t>>& masks;
   uint32_t* start;
   uint32_t* size;
+  uint32_t* mask_start;
   float* records;
+  float* positions;  // x, y, z, 0 of each slot: what the density pass reads of a neighbour
+};
+
+// One pass of the step for one thread of its team: the pass's chunks (kSlotChunk slots each)
+// come from queue (see ChunkQueue), and the pass ends with the team's barrier, since the next
+// one reads every slot's result.
+struct TeamPass {
+  ::sph::detail::ChunkQueue& queue;
+  int thread;
+  long next() const { return queue.next(thread); }
 };
 
 // The slot of every entry of a gathered hood, in gather() order, into out (room for padded
@@ -68,11 +191,6 @@ void hood_slots(const Neighborhood& nb, int32_t* out) {
 
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
 #define SPH_MULLER_AVX512 1
-// The density loop by hand for AVX-512: 16 hood candidates at a time (the 27 cells hold about
-// 6 times the volume of the kernel's sphere, so most lanes fail the distance test); the slots
-// of the pairs within h go to the particle's list by vpcompressd in a register (the memory
-// form is microcoded on Zen 4).
-
 // Sum of the 16 lanes in a fixed order: halves, quarters, pairs. (GCC 12's
 // _mm512_reduce_add_ps and 512-bit shuffles warn -Wmaybe-uninitialized from its own header.)
 inline float lane_sum(__m512 v) {
@@ -83,37 +201,75 @@ inline float lane_sum(__m512 v) {
   return _mm_cvtss_f32(q);
 }
 
-// sum_j (h^2 - r^2)^3 over the neighbours within h, and their count (self included); the
-// slots of those with 0 < r^2 < h^2 go to list (room for padded() + 16), their count to listed.
-inline float poly6_sum_avx512(const Neighborhood& nb, const int32_t* slots, float xi, float yi,
-                              float zi, float h2, int& count, int32_t* list, uint32_t& listed) {
+// The hood entries within r2max of (xi, yi, zi), into list in hood order (room for padded()
+// + 16: the last store runs past the list); returns their count. 16 candidates at a time, the
+// slots of those within by vpcompressd in a register (the memory form is microcoded on Zen 4),
+// and no branch on the lanes: in a disordered fluid, which vectors hold a neighbour is a coin
+// toss, and its mispredictions cost more than the stores they would skip.
+inline uint32_t skin_scan_avx512(const Neighborhood& nb, const int32_t* slots, float xi, float yi,
+                                 float zi, float r2max, int32_t* list) {
   const float* x = nb.field(0);
   const float* y = nb.field(1);
   const float* z = nb.field(2);
   const size_t m = nb.padded();
   const __m512 vxi = _mm512_set1_ps(xi), vyi = _mm512_set1_ps(yi), vzi = _mm512_set1_ps(zi);
-  const __m512 vh2 = _mm512_set1_ps(h2);
-  const __m512 zero = _mm512_setzero_ps();
-  __m512 sum = zero;
-  int c = 0;
+  const __m512 vr2 = _mm512_set1_ps(r2max);
   uint32_t l = 0;
   for (size_t j = 0; j < m; j += 16) {
     const __m512 dx = _mm512_sub_ps(vxi, _mm512_load_ps(x + j));
     const __m512 dy = _mm512_sub_ps(vyi, _mm512_load_ps(y + j));
     const __m512 dz = _mm512_sub_ps(vzi, _mm512_load_ps(z + j));
     const __m512 r2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
-    const __mmask16 in = _mm512_cmp_ps_mask(r2, vh2, _CMP_LT_OQ);
-    if (in == 0) continue;
+    const __mmask16 in = _mm512_cmp_ps_mask(r2, vr2, _CMP_LT_OQ);
+    _mm512_storeu_si512(list + l, _mm512_maskz_compress_epi32(in, _mm512_loadu_si512(slots + j)));
+    l += static_cast<uint32_t>(__builtin_popcount(in));
+  }
+  return l;
+}
+
+// Lanes 4L + k of x, y, z: the positions of slots s[4L + k], from four 16-byte loads per
+// vector and a 4x4 transpose in each 128-bit lane. (The masked forms with every lane set:
+// GCC 12's plain 512-bit broadcast and unpack start from an undefined vector and warn
+// -Wmaybe-uninitialized from its own header.)
+inline __m512 four_positions(const float* pos, const int32_t* s) {
+  __m512 v = _mm512_zextps128_ps512(_mm_load_ps(pos + 4 * static_cast<size_t>(s[0])));
+  v = _mm512_insertf32x4(v, _mm_load_ps(pos + 4 * static_cast<size_t>(s[4])), 1);
+  v = _mm512_insertf32x4(v, _mm_load_ps(pos + 4 * static_cast<size_t>(s[8])), 2);
+  return _mm512_insertf32x4(v, _mm_load_ps(pos + 4 * static_cast<size_t>(s[12])), 3);
+}
+
+// sum_j (h^2 - r^2)^3 over the listed slots within h (self included) and their count; each
+// block's word of masks gets the bits of the pairs, 0 < r^2 < h^2.
+inline float poly6_sum_list_avx512(const float* pos, const int32_t* list, uint32_t n, float xi,
+                                   float yi, float zi, float h2, uint16_t* masks, int& count) {
+  const __m512 vxi = _mm512_set1_ps(xi), vyi = _mm512_set1_ps(yi), vzi = _mm512_set1_ps(zi);
+  const __m512 vh2 = _mm512_set1_ps(h2);
+  const __m512 zero = _mm512_setzero_ps();
+  __m512 sum = zero;
+  int c = 0;
+  for (uint32_t b = 0; b * kBlock < n; ++b) {
+    const int32_t* s = list + b * kBlock;
+    const __m512 a0 = four_positions(pos, s), a1 = four_positions(pos, s + 1);
+    const __m512 a2 = four_positions(pos, s + 2), a3 = four_positions(pos, s + 3);
+    const __m512 t0 = _mm512_mask_unpacklo_ps(a0, 0xFFFF, a0, a1);
+    const __m512 t1 = _mm512_mask_unpackhi_ps(a0, 0xFFFF, a0, a1);
+    const __m512 t2 = _mm512_mask_unpacklo_ps(a2, 0xFFFF, a2, a3);
+    const __m512 t3 = _mm512_mask_unpackhi_ps(a2, 0xFFFF, a2, a3);
+    const __m512 dx = _mm512_sub_ps(vxi, _mm512_shuffle_ps(t0, t2, 0x44));
+    const __m512 dy = _mm512_sub_ps(vyi, _mm512_shuffle_ps(t0, t2, 0xEE));
+    const __m512 dz = _mm512_sub_ps(vzi, _mm512_shuffle_ps(t1, t3, 0x44));
+    const __m512 r2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+    // The padding lanes behind the list hold the slot itself.
+    const uint32_t left = n - b * kBlock;
+    const auto live = static_cast<__mmask16>(left >= kBlock ? 0xFFFFu : (1u << left) - 1u);
+    const __mmask16 in = _mm512_mask_cmp_ps_mask(live, r2, vh2, _CMP_LT_OQ);
     const __m512 t = _mm512_sub_ps(vh2, r2);
     sum = _mm512_mask_add_ps(sum, in, sum, _mm512_mul_ps(_mm512_mul_ps(t, t), t));
     c += __builtin_popcount(in);
     // r2 == 0 is the particle itself (or an exact duplicate): no direction, no force.
-    const __mmask16 pair = _mm512_mask_cmp_ps_mask(in, r2, zero, _CMP_GT_OQ);
-    _mm512_storeu_si512(list + l, _mm512_maskz_compress_epi32(pair, _mm512_loadu_si512(slots + j)));
-    l += static_cast<uint32_t>(__builtin_popcount(pair));
+    masks[b] = static_cast<uint16_t>(_mm512_mask_cmp_ps_mask(in, r2, zero, _CMP_GT_OQ));
   }
   count = c;
-  listed = l;
   return lane_sum(sum);
 }
 #endif
@@ -219,50 +375,29 @@ inline __m256 rsqrt8(__m256 q) {
 }
 #endif
 
-// The records of the cells that the next cell's lists add (one column of cells further along
-// x), into the cache while this cell's particles compute.
-inline void prefetch_records(const NeighborGrid& grid, uint32_t cell, const float* rec) {
-  NeighborGrid::Range rows[NeighborGrid::kMaxRows];
-  const int count = grid.column_rows(cell, 2, rows);
-  for (int r = 0; r < count; ++r) {
-    const char* b = reinterpret_cast<const char*>(rec + kRecord * rows[r].begin);
-    const char* e = reinterpret_cast<const char*>(rec + kRecord * rows[r].end);
-    for (const char* p = b; p < e; p += 64) __builtin_prefetch(p);
-  }
-}
-
-// Grows a chunk's list buffer to at least need entries, by an eighth: only warm-up and denser
+// Grows a chunk's list buffer to at least need entries, by a sixteenth: only rebuilds in denser
 // states grow it, and its capacity is most of the solver's bytes per particle. (reserve, since
 // resize alone would double the capacity.)
 int32_t* list_room(std::vector<int32_t>& v, size_t need) {
   if (v.size() < need) {
-    v.reserve(need + need / 8);
+    v.reserve(need + need / 16);
     v.resize(v.capacity());
   }
   return v.data();
 }
 
-// Density (eq. 3 with the poly6 kernel, eq. 20) and pressure (eq. 12, negative values scaled
-// by negative_pressure_scale) of every slot, and each slot's neighbour list and record for the
-// force pass; returns this thread's neighbour count (self excluded). Called by every thread of
-// the step's team; a chunk's lists depend on its slots only, whichever thread takes it.
-// Integer sums do not depend on the thread split.
-uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels& k,
-                                  ParticleState& s, Neighborhood& nb, std::vector<int32_t>& slots,
-                                  const PairLists& out) {
-  const float mass = static_cast<float>(ctx.params.particle_mass());
-  const float rho0 = static_cast<float>(ctx.params.rest_density);
-  const float stiffness = static_cast<float>(ctx.params.stiffness);
-  const float negative_scale = static_cast<float>(ctx.params.negative_pressure_scale);
-  const float h2 = k.h2;
+// Rebuild: each slot's Verlet list (the slots within h + skin, from the grid's 27 cells, which
+// are at least that wide) and the positions the density pass reads. Called by every thread
+// of the step's team; a chunk's lists depend on its slots only, whichever thread takes it.
+void build_verlet_lists(TeamPass pass, const SolverContext& ctx, float radius,
+                        const ParticleState& s, Neighborhood& nb, std::vector<int32_t>& slots,
+                        const VerletLists& out) {
+  const float r2max = radius * radius;
   const size_t n = s.size();
-  const long chunks = static_cast<long>((n + kSlotChunk - 1) / kSlotChunk);
-  uint64_t neighbors = 0;
   nb.invalidate();
-#pragma omp for schedule(dynamic, 1)
-  for (long c = 0; c < chunks; ++c) {
+  for (long c; (c = pass.next()) >= 0;) {
     std::vector<int32_t>& buffer = out.lists[static_cast<size_t>(c)];
-    size_t used = 0;
+    size_t used = 0, words = 0;
     const size_t end = std::min(n, static_cast<size_t>(c + 1) * kSlotChunk);
     for (size_t i = static_cast<size_t>(c) * kSlotChunk; i < end; ++i) {
       const uint32_t cell = ctx.grid.cell_of_slot(i);
@@ -271,46 +406,109 @@ uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels&
         if (slots.size() < nb.padded() + 16) slots.resize(nb.padded() + 16);
         hood_slots(nb, slots.data());
       }
-      // Room for the compress's overshoot and the 8 slots of padding behind the list.
-      int32_t* list = list_room(buffer, used + nb.padded() + 16) + used;
+      // Room for the compress's overshoot, the padding, and the force loop's reads past it.
+      int32_t* list = list_room(buffer, used + nb.padded() + 2 * kBlock) + used;
       const float xi = s.x[i], yi = s.y[i], zi = s.z[i];
-      int count = 0;
-      uint32_t listed = 0;
 #if defined(SPH_MULLER_AVX512)
-      const float sum = poly6_sum_avx512(nb, slots.data(), xi, yi, zi, h2, count, list, listed);
+      const uint32_t listed = skin_scan_avx512(nb, slots.data(), xi, yi, zi, r2max, list);
 #else
       const float* x = nb.field(0);
       const float* y = nb.field(1);
       const float* z = nb.field(2);
-      const size_t m = nb.padded();
-      float sum = 0.0f;
-#pragma omp simd reduction(+ : sum, count)
-      for (size_t j = 0; j < m; ++j) {
+      uint32_t listed = 0;
+      for (size_t j = 0; j < nb.padded(); ++j) {
         const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const float r2 = dx * dx + dy * dy + dz * dz;
-        const float t = r2 < h2 ? h2 - r2 : 0.0f;
-        sum += t * t * t;
-        count += r2 < h2 ? 1 : 0;
-      }
-      // The list, branch-free: r2 == 0 is the particle itself (or an exact duplicate).
-      for (size_t j = 0; j < m; ++j) {
-        const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const float r2 = dx * dx + dy * dy + dz * dz;
         list[listed] = slots[j];
-        listed += (r2 < h2) & (r2 > 0.0f) ? 1 : 0;
+        listed += dx * dx + dy * dy + dz * dz < r2max ? 1 : 0;
       }
 #endif
-      // The force loop reads 8 slots at a time: valid ones behind the list (the next list
-      // overwrites them).
-      for (int e = 0; e < 8; ++e) list[listed + e] = static_cast<int32_t>(i);
       out.start[i] = static_cast<uint32_t>(used);
+      out.mask_start[i] = static_cast<uint32_t>(words);
       out.size[i] = listed;
       used += listed;
+      words += blocks(listed);
+      float* q = out.positions + 4 * i;
+      q[0] = xi;
+      q[1] = yi;
+      q[2] = zi;
+      q[3] = 0.0f;
+    }
+    // The loops read whole blocks of 16: behind the last list, valid slots (the lists run on
+    // into each other, and the lanes past a list's end are masked).
+    std::fill(buffer.data() + used, buffer.data() + used + kBlock, static_cast<int32_t>(end - 1));
+    std::vector<uint16_t>& masks = out.masks[static_cast<size_t>(c)];
+    if (masks.size() < words + 1) masks.resize(words + 1 + words / 16);
+  }
+#pragma omp barrier
+}
+
+// The positions from the state, where no integration of this solver wrote them (a restore).
+void fill_positions(TeamPass pass, const ParticleState& s, float* positions) {
+  for (long c; (c = pass.next()) >= 0;) {
+    const size_t begin = static_cast<size_t>(c) * kSlotChunk;
+    const size_t end = std::min(s.size(), begin + kSlotChunk);
+    for (size_t i = begin; i < end; ++i) {
+      float* q = positions + 4 * i;
+      q[0] = s.x[i];
+      q[1] = s.y[i];
+      q[2] = s.z[i];
+      q[3] = 0.0f;
+    }
+  }
+#pragma omp barrier
+}
+
+// Density (eq. 3 with the poly6 kernel, eq. 20) and pressure (eq. 12, negative values scaled
+// by negative_pressure_scale) of every slot over its Verlet list, the list's pair bits, and
+// each slot's record for the force pass; returns this thread's neighbour count (self
+// excluded). The neighbours' positions come from positions, which no thread writes here: with
+// them in the records that the pass writes, the two threads' caches traded lines.
+uint64_t compute_density_pressure(TeamPass pass, const SolverContext& ctx, const MullerKernels& k,
+                                  ParticleState& s, const VerletLists& in) {
+  const float mass = static_cast<float>(ctx.params.particle_mass());
+  const float rho0 = static_cast<float>(ctx.params.rest_density);
+  const float stiffness = static_cast<float>(ctx.params.stiffness);
+  const float negative_scale = static_cast<float>(ctx.params.negative_pressure_scale);
+  const float h2 = k.h2;
+  const size_t n = s.size();
+  const float* pos = in.positions;
+  uint64_t neighbors = 0;
+  for (long c; (c = pass.next()) >= 0;) {
+    const int32_t* lists = in.lists[static_cast<size_t>(c)].data();
+    uint16_t* masks = in.masks[static_cast<size_t>(c)].data();
+    const size_t end = std::min(n, static_cast<size_t>(c + 1) * kSlotChunk);
+    for (size_t i = static_cast<size_t>(c) * kSlotChunk; i < end; ++i) {
+      const int32_t* list = lists + in.start[i];
+      uint16_t* words = masks + in.mask_start[i];
+      const uint32_t listed = in.size[i];
+      // The slot's own position as its neighbours see it (the state's, unless something
+      // changed it after the last integration: that change takes effect with the next one).
+      const float xi = pos[4 * i], yi = pos[4 * i + 1], zi = pos[4 * i + 2];
+      int count = 0;
+#if defined(SPH_MULLER_AVX512)
+      const float sum = poly6_sum_list_avx512(pos, list, listed, xi, yi, zi, h2, words, count);
+#else
+      float sum = 0.0f;
+      for (uint32_t b = 0; b * kBlock < listed; ++b) {
+        uint32_t word = 0;
+        for (uint32_t e = b * kBlock; e < std::min(listed, (b + 1) * kBlock); ++e) {
+          const float* qj = pos + 4 * static_cast<size_t>(list[e]);
+          const float dx = xi - qj[0], dy = yi - qj[1], dz = zi - qj[2];
+          const float r2 = dx * dx + dy * dy + dz * dz;
+          if (!(r2 < h2)) continue;
+          const float t = h2 - r2;
+          sum += t * t * t;
+          ++count;
+          if (r2 > 0.0f) word |= 1u << (e - b * kBlock);
+        }
+        words[b] = static_cast<uint16_t>(word);
+      }
+#endif
       const float rho = mass * k.poly6 * sum;
       const float p = muller2003::pressure(rho, rho0, stiffness, negative_scale);
       s.density[i] = rho;
       s.pressure[i] = p;
-      float* r = out.records + kRecord * i;
+      float* r = in.records + kRecord * i;
       r[kX] = xi;
       r[kY] = yi;
       r[kZ] = zi;
@@ -319,72 +517,45 @@ uint64_t compute_density_pressure(const SolverContext& ctx, const MullerKernels&
       r[kVz] = s.vz[i];
       r[kP] = p;
       r[kMassOverRho] = mass / rho;
-      neighbors += static_cast<uint64_t>(count - 1);
+      neighbors += static_cast<uint64_t>(count > 0 ? count - 1 : 0);
     }
   }
+#pragma omp barrier
   return neighbors;
 }
 
-// Pressure force (eq. 10, symmetrised, spiky gradient eq. 21) and viscosity force (eq. 14,
-// viscosity Laplacian eq. 22) over each slot's list; a_i = f_i / rho_i + g (eq. 8).
-void compute_accelerations(const SolverContext& ctx, const MullerKernels& k, ParticleState& s,
-                           const PairLists& in) {
-  const float h = k.h, h2 = k.h2;
-  // -grad W_spiky = +45/(pi h^6) (h - r)^2 r_hat points from j to i: repulsive for p > 0.
-  const float press_c = -k.spiky_grad;
-  const float visc_c = static_cast<float>(ctx.params.viscosity) * k.visc_lapl;
-  const float gx = static_cast<float>(ctx.params.gravity.x);
-  const float gy = static_cast<float>(ctx.params.gravity.y);
-  const float gz = static_cast<float>(ctx.params.gravity.z);
-  const long n = static_cast<long>(s.size());
-  const float* rec = in.records;
-  uint32_t last_cell = UINT32_MAX;
-#pragma omp for schedule(dynamic, kSlotChunk)
-  for (long i = 0; i < n; ++i) {
-    if (const uint32_t cell = ctx.grid.cell_of_slot(i); cell != last_cell) {
-      last_cell = cell;
-      prefetch_records(ctx.grid, cell, rec);
-    }
-    const int32_t* list = in.lists[static_cast<size_t>(i) / kSlotChunk].data() + in.start[i];
-    const uint32_t count = in.size[i];
-    const float* ri = rec + kRecord * static_cast<size_t>(i);
-#if defined(SPH_MULLER_AVX2)
-    const PairForce f = force_sum_avx2(rec, list, count, ri, h, h2, press_c, visc_c);
-    const float fx = f.x, fy = f.y, fz = f.z;
+// Slot i's pairs (the Verlet list's entries whose bit is set), in list order, into out, and 8
+// valid slots behind them for the 8-wide loop; returns their count.
+inline uint32_t expand_pairs(const int32_t* list, const uint16_t* words, uint32_t listed, int32_t i,
+                             int32_t* out) {
+  uint32_t c = 0;
+  for (uint32_t b = 0; b * kBlock < listed; ++b) {
+#if defined(SPH_MULLER_AVX512)
+    const __m512i v = _mm512_loadu_si512(list + b * kBlock);
+    _mm512_storeu_si512(out + c, _mm512_maskz_compress_epi32(words[b], v));
+    c += static_cast<uint32_t>(__builtin_popcount(words[b]));
 #else
-    (void)h2;
-    const float xi = ri[kX], yi = ri[kY], zi = ri[kZ];
-    const float vxi = ri[kVx], vyi = ri[kVy], vzi = ri[kVz], pi = ri[kP];
-    float fx = 0, fy = 0, fz = 0;
-    for (uint32_t e = 0; e < count; ++e) {
-      const float* rj = rec + kRecord * static_cast<size_t>(list[e]);
-      const float dx = xi - rj[kX], dy = yi - rj[kY], dz = zi - rj[kZ];
-      // Every listed pair has 0 < r2 < h2.
-      const float rr = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const float t = h - rr;
-      const float press = 0.5f * (pi + rj[kP]) * rj[kMassOverRho] * press_c * t * t / rr;
-      const float visc = visc_c * rj[kMassOverRho] * t;
-      fx += press * dx + visc * (rj[kVx] - vxi);
-      fy += press * dy + visc * (rj[kVy] - vyi);
-      fz += press * dz + visc * (rj[kVz] - vzi);
+    for (uint32_t e = 0; e < kBlock; ++e) {
+      out[c] = list[b * kBlock + e];
+      c += (words[b] >> e) & 1u;
     }
 #endif
-    const float inv_rho = 1.0f / s.density[i];
-    s.ax[i] = fx * inv_rho + gx;
-    s.ay[i] = fy * inv_rho + gy;
-    s.az[i] = fz * inv_rho + gz;
   }
+  for (int e = 0; e < 8; ++e) out[c + e] = i;
+  return c;
 }
 
-// Symplectic Euler (v += a dt, then x += v dt with the new velocity) and the box walls, in
-// one loop: each slot's arithmetic is that of the two loops apart, in the same order.
-void integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s) {
+// Symplectic Euler (v += a dt, then x += v dt with the new velocity) and the box walls of
+// slots [begin, end), in one loop: each slot's arithmetic is that of the two loops apart, in
+// the same order. The new positions go to positions too; returns the largest |v|^2.
+float integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s, float* positions,
+                          size_t begin, size_t end) {
   const float lx = static_cast<float>(domain.min.x), hx = static_cast<float>(domain.max.x);
   const float ly = static_cast<float>(domain.min.y), hy = static_cast<float>(domain.max.y);
   const float lz = static_cast<float>(domain.min.z), hz = static_cast<float>(domain.max.z);
-  const long n = static_cast<long>(s.size());
-#pragma omp for simd schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < n; ++i) {
+  float fastest = 0.0f;
+#pragma omp simd
+  for (size_t i = begin; i < end; ++i) {
     s.vx[i] += s.ax[i] * dt;
     s.vy[i] += s.ay[i] * dt;
     s.vz[i] += s.az[i] * dt;
@@ -395,6 +566,91 @@ void integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s)
     box_wall(e, s.y[i], s.vy[i], ly, hy);
     box_wall(e, s.z[i], s.vz[i], lz, hz);
   }
+  // Apart: vectorised, the strided stores became scatters.
+  for (size_t i = begin; i < end; ++i) {
+    float* q = positions + 4 * i;
+    q[0] = s.x[i];
+    q[1] = s.y[i];
+    q[2] = s.z[i];
+    q[3] = 0.0f;
+    const float v2 = s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i];
+    // A NaN speed is not the largest; an infinite one is (and forces a rebuild).
+    fastest = v2 > fastest ? v2 : fastest;
+  }
+  return fastest;
+}
+
+// Pressure force (eq. 10, symmetrised, spiky gradient eq. 21) and viscosity force (eq. 14,
+// viscosity Laplacian eq. 22) over each slot's pairs; a_i = f_i / rho_i + g (eq. 8); then each
+// chunk integrates at once (the other chunks' forces read the records, not the state), one
+// barrier fewer. Returns this thread's largest |v|^2.
+float accelerate_and_integrate(TeamPass pass, const SolverContext& ctx, const MullerKernels& k,
+                               ParticleState& s, const VerletLists& in,
+                               std::vector<int32_t>& pairs) {
+  const float h = k.h, h2 = k.h2;
+  // -grad W_spiky = +45/(pi h^6) (h - r)^2 r_hat points from j to i: repulsive for p > 0.
+  const float press_c = -k.spiky_grad;
+  const float visc_c = static_cast<float>(ctx.params.viscosity) * k.visc_lapl;
+  const float gx = static_cast<float>(ctx.params.gravity.x);
+  const float gy = static_cast<float>(ctx.params.gravity.y);
+  const float gz = static_cast<float>(ctx.params.gravity.z);
+  const size_t n = s.size();
+  const float* rec = in.records;
+  const float dt = static_cast<float>(ctx.params.time_step);
+  const float e = static_cast<float>(ctx.params.wall_restitution);
+  float fastest = 0.0f;
+  uint32_t at[kSlotChunk + 1];
+  for (long c; (c = pass.next()) >= 0;) {
+    const size_t begin = static_cast<size_t>(c) * kSlotChunk;
+    const size_t end = std::min(n, begin + kSlotChunk);
+    // The chunk's pairs first, all of them: a force loop right behind the compress's vector
+    // stores read them back before the stores retired (a forwarding stall per load).
+    const int32_t* lists = in.lists[static_cast<size_t>(c)].data();
+    const uint16_t* masks = in.masks[static_cast<size_t>(c)].data();
+    size_t used = 0;
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t listed = in.size[i];
+      if (pairs.size() < used + listed + kBlock + 8)
+        pairs.resize(used + listed + kBlock + 8 + used / 4);
+      at[i - begin] = static_cast<uint32_t>(used);
+      used += expand_pairs(lists + in.start[i], masks + in.mask_start[i], listed,
+                           static_cast<int32_t>(i), pairs.data() + used);
+    }
+    at[end - begin] = static_cast<uint32_t>(used);
+    for (size_t i = begin; i < end; ++i) {
+      const int32_t* list = pairs.data() + at[i - begin];
+      const uint32_t count = at[i - begin + 1] - at[i - begin];
+      const float* ri = rec + kRecord * static_cast<size_t>(i);
+#if defined(SPH_MULLER_AVX2)
+      const PairForce f = force_sum_avx2(rec, list, count, ri, h, h2, press_c, visc_c);
+      const float fx = f.x, fy = f.y, fz = f.z;
+#else
+      (void)h2;
+      const float xi = ri[kX], yi = ri[kY], zi = ri[kZ];
+      const float vxi = ri[kVx], vyi = ri[kVy], vzi = ri[kVz], pi = ri[kP];
+      float fx = 0, fy = 0, fz = 0;
+      for (uint32_t e = 0; e < count; ++e) {
+        const float* rj = rec + kRecord * static_cast<size_t>(list[e]);
+        const float dx = xi - rj[kX], dy = yi - rj[kY], dz = zi - rj[kZ];
+        // Every pair has 0 < r2 < h2.
+        const float rr = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const float t = h - rr;
+        const float press = 0.5f * (pi + rj[kP]) * rj[kMassOverRho] * press_c * t * t / rr;
+        const float visc = visc_c * rj[kMassOverRho] * t;
+        fx += press * dx + visc * (rj[kVx] - vxi);
+        fy += press * dy + visc * (rj[kVy] - vyi);
+        fz += press * dz + visc * (rj[kVz] - vzi);
+      }
+#endif
+      const float inv_rho = 1.0f / s.density[i];
+      s.ax[i] = fx * inv_rho + gx;
+      s.ay[i] = fy * inv_rho + gy;
+      s.az[i] = fz * inv_rho + gz;
+    }
+    fastest =
+        std::max(fastest, integrate_and_walls(ctx.domain, e, dt, s, in.positions, begin, end));
+  }
+  return fastest;
 }
 
 }  // namespace
@@ -414,24 +670,42 @@ void apply_box_walls(const Box& domain, double restitution, ParticleState& s, in
 }
 
 SolverStepInfo SolverMuller2003::step(const SolverContext& ctx, ParticleState& state) {
-  if (list_size_.size() != state.size()) resize(state.size());
+  if (skin_size_.size() != state.size()) resize(state.size());
   const MullerKernels kernels(ctx.params.smoothing_length());
+  const float radius = static_cast<float>(search_radius(ctx.params));
   hoods_.resize(static_cast<size_t>(ctx.threads));
   hood_slots_.resize(static_cast<size_t>(ctx.threads));
-  lists_.resize((state.size() + kSlotChunk - 1) / kSlotChunk);
-  const PairLists lists{lists_, list_start_.data(), list_size_.data(), records_.data()};
-  const float dt = static_cast<float>(ctx.params.time_step);
-  const float e = static_cast<float>(ctx.params.wall_restitution);
+  expanded_.resize(static_cast<size_t>(ctx.threads));
+  const VerletLists lists{skin_lists_,       pair_masks_,        skin_start_.data(),
+                          skin_size_.data(), mask_start_.data(), records_.data(),
+                          positions_.data()};
+  const bool rebuild = rebuild_ || !lists_valid_;
+  const bool fill = !rebuild && !positions_fresh_;
   uint64_t neighbors = 0;
-  // One team for the whole step: waking a team cost about as much as a barrier, and the step
-  // had four. Each pass ends with its loop's barrier: the next one reads every slot's result.
-#pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors)
+  float fastest = 0.0f;
+  const long chunks = static_cast<long>((state.size() + kSlotChunk - 1) / kSlotChunk);
+  for (int p = 0; p < kPasses; ++p) queues_[p].reset(chunks, ctx.threads);
+    // One team for the whole step: waking a team cost about as much as a barrier.
+#pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors) reduction(max : fastest)
   {
-    const size_t t = static_cast<size_t>(omp_get_thread_num());
-    neighbors = compute_density_pressure(ctx, kernels, state, hoods_[t], hood_slots_[t], lists);
-    compute_accelerations(ctx, kernels, state, lists);
-    integrate_and_walls(ctx.domain, e, dt, state);
+    const int t = omp_get_thread_num();
+    const auto k = static_cast<size_t>(t);
+    if (rebuild) {
+      build_verlet_lists({queues_[0], t}, ctx, radius, state, hoods_[k], hood_slots_[k], lists);
+    } else if (fill) {
+      fill_positions({queues_[0], t}, state, positions_.data());
+    }
+    neighbors = compute_density_pressure({queues_[1], t}, ctx, kernels, state, lists);
+    fastest = accelerate_and_integrate({queues_[2], t}, ctx, kernels, state, lists, expanded_[k]);
   }
+  if (rebuild) {
+    lists_valid_ = true;
+    lists_h_ = kernels.h;
+    moved_bound_ = 0;
+  }
+  positions_fresh_ = true;
+  moved_bound_ += std::sqrt(static_cast<double>(fastest)) * ctx.params.time_step;
+  rebuild_ = false;
   SolverStepInfo info;
   info.dt = ctx.params.time_step;
   info.avg_neighbors = state.size() ? static_cast<double>(neighbors) / state.size() : 0.0;
