@@ -34,7 +34,7 @@ TEST(Robustness, SubscriberThatNeverReadsDoesNotSlowStepping) {
   // Alternate windows without and with the stuck subscriber, so machine noise hits both.
   std::vector<double> without, with;
   const long rss0 = server.rss_kb();
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < 5; ++round) {
     without.push_back(measure_step_rate(s, 700ms));
     zmq::socket_t stuck = s.subscribe_frames(false, /*hwm=*/1);  // connected, never read
     std::this_thread::sleep_for(100ms);
@@ -44,7 +44,10 @@ TEST(Robustness, SubscriberThatNeverReadsDoesNotSlowStepping) {
   RecordProperty("steps_per_s_without", static_cast<int>(a));
   RecordProperty("steps_per_s_with_stuck_subscriber", static_cast<int>(b));
   ASSERT_GT(a, 0);
-  EXPECT_GT(b, 0.95 * a) << "without " << a << " steps/s, with a stuck subscriber " << b;
+  // A publisher that waited on the subscriber would stop; the tiny scene runs ~18,000 steps/s
+  // since the Verlet lists, where the suite's other tests on the same 2 cores move a 700 ms
+  // window's rate by 5-10%.
+  EXPECT_GT(b, 0.9 * a) << "without " << a << " steps/s, with a stuck subscriber " << b;
   // PUB drops past the HWM, so memory stays bounded.
   EXPECT_LT(server.rss_kb() - rss0, 50 * 1024) << "RSS grew from " << rss0 << " kB";
 }

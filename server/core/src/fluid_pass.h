@@ -57,16 +57,29 @@ struct PassScratch {
 // before the loop.
 #define SPH_SLOT_LOOP [[gnu::flatten, gnu::optimize("no-tree-sink")]]
 
+// The slots of chunk c of count (ChunkQueue's chunks of kSlotChunk slots).
+inline long chunk_begin(long c) {
+  return c * ::sph::detail::kSlotChunk;
+}
+inline long chunk_end(long c, long count) {
+  return std::min(count, (c + 1) * ::sph::detail::kSlotChunk);
+}
+inline long chunk_count(long count) {
+  return (count + ::sph::detail::kSlotChunk - 1) / ::sph::detail::kSlotChunk;
+}
+
 template <class Fn>
-SPH_SLOT_LOOP void fluid_slots(const SolverContext& ctx, long count, Neighborhood& nb,
-                               std::initializer_list<const float*> fields, const Fn& shared) {
+SPH_SLOT_LOOP void fluid_slots(const SolverContext& ctx, ChunkQueue& queue, long count,
+                               Neighborhood& nb, std::initializer_list<const float*> fields,
+                               const Fn& shared) {
   const Fn fn = shared;
-#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    const uint32_t cell = ctx.grid.cell_of_slot(i);
-    if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
-    fn(i, nb);
-  }
+  take_chunks(queue, [&](long c) {
+    for (long i = chunk_begin(c); i < chunk_end(c, count); ++i) {
+      const uint32_t cell = ctx.grid.cell_of_slot(i);
+      if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
+      fn(i, nb);
+    }
+  });
 }
 
 // Which boundary fields a pass gathers into its boundary hood: x, y, z, V_b always, then the
@@ -93,38 +106,41 @@ inline void gather_boundary(const BoundaryModel& bm, uint32_t cell, BoundaryFiel
 }
 
 template <class Fn>
-SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, const ParticleState& s,
-                                            const BoundaryModel* bm, Neighborhood& nb,
-                                            Neighborhood& bb,
+SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, ChunkQueue& queue,
+                                            const ParticleState& s, const BoundaryModel* bm,
+                                            Neighborhood& nb, Neighborhood& bb,
                                             std::initializer_list<const float*> fields,
                                             BoundaryFields boundary_fields, const Fn& shared) {
   const Fn fn = shared;
   const long count = static_cast<long>(s.size());
-#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    const uint32_t cell = ctx.grid.cell_of_slot(i);
-    if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
-    if (bm != nullptr) {
-      const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
-      if (bc != bb.cell()) gather_boundary(*bm, bc, boundary_fields, bb);
+  take_chunks(queue, [&](long c) {
+    for (long i = chunk_begin(c); i < chunk_end(c, count); ++i) {
+      const uint32_t cell = ctx.grid.cell_of_slot(i);
+      if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
+      if (bm != nullptr) {
+        const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
+        if (bc != bb.cell()) gather_boundary(*bm, bc, boundary_fields, bb);
+      }
+      fn(i, nb, bm != nullptr ? bb.size() : 0, bb);
     }
-    fn(i, nb, bm != nullptr ? bb.size() : 0, bb);
-  }
+  });
 }
 
 template <class Fn>
-SPH_SLOT_LOOP void boundary_slots(const ParticleState& s, const BoundaryModel* bm, Neighborhood& bb,
-                                  bool velocity, const Fn& shared) {
+SPH_SLOT_LOOP void boundary_slots(ChunkQueue& queue, const ParticleState& s,
+                                  const BoundaryModel* bm, Neighborhood& bb, bool velocity,
+                                  const Fn& shared) {
   const Fn fn = shared;
   const long count = static_cast<long>(s.size());
-#pragma omp for schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    if (bm != nullptr) {
-      const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
-      if (bc != bb.cell()) gather_boundary(*bm, bc, BoundaryFields{nullptr, velocity}, bb);
+  take_chunks(queue, [&](long c) {
+    for (long i = chunk_begin(c); i < chunk_end(c, count); ++i) {
+      if (bm != nullptr) {
+        const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
+        if (bc != bb.cell()) gather_boundary(*bm, bc, BoundaryFields{nullptr, velocity}, bb);
+      }
+      fn(i, bm != nullptr ? bb.size() : 0, bb);
     }
-    fn(i, bm != nullptr ? bb.size() : 0, bb);
-  }
+  });
 }
 #undef SPH_SLOT_LOOP
 
@@ -138,8 +154,10 @@ void for_each_fluid(const SolverContext& ctx, size_t n, PassScratch& ps,
                 "fn is copied per thread: capture only references or trivially copyable values");
   for (Neighborhood& nb : ps.fluid) nb.invalidate();
   const long count = static_cast<long>(n);
+  ChunkQueue queue;
+  queue.reset(chunk_count(count), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
-  fluid_slots(ctx, count, ps.fluid[omp_get_thread_num()], fields, fn);
+  fluid_slots(ctx, queue, count, ps.fluid[omp_get_thread_num()], fields, fn);
 }
 
 // As for_each_fluid, plus the boundary particles around i (fields x, y, z, V_b and those
@@ -155,8 +173,10 @@ void for_each_fluid_and_boundary(const SolverContext& ctx, const ParticleState& 
   for (Neighborhood& nb : ps.boundary) nb.invalidate();
   const BoundaryModel* bm =
       ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
+  ChunkQueue queue;
+  queue.reset(chunk_count(static_cast<long>(s.size())), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
-  fluid_and_boundary_slots(ctx, s, bm, ps.fluid[omp_get_thread_num()],
+  fluid_and_boundary_slots(ctx, queue, s, bm, ps.fluid[omp_get_thread_num()],
                            ps.boundary[omp_get_thread_num()], fields, boundary_fields, fn);
 }
 
@@ -171,8 +191,10 @@ void for_each_boundary(const SolverContext& ctx, const ParticleState& s, PassScr
   for (Neighborhood& nb : ps.boundary) nb.invalidate();
   const BoundaryModel* bm =
       ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
+  ChunkQueue queue;
+  queue.reset(chunk_count(static_cast<long>(s.size())), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
-  boundary_slots(s, bm, ps.boundary[omp_get_thread_num()], velocity, fn);
+  boundary_slots(queue, s, bm, ps.boundary[omp_get_thread_num()], velocity, fn);
 }
 
 // Float constants of the non-pressure terms both adaptive solvers gather: Morris et al. 1997

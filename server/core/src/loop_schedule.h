@@ -1,7 +1,11 @@
 // How the core's OpenMP loops share their iterations among a team (internal, not installed).
 #pragma once
 
+#include <omp.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 
@@ -65,5 +69,27 @@ class ChunkQueue {
   std::unique_ptr<Share[]> shares_;
   int threads_ = 0;
 };
+
+// The chunks of count for this thread of the team, from queue (inside a parallel region, every
+// thread of the team; no barrier at the end).
+template <class Body>
+void take_chunks(ChunkQueue& queue, const Body& body) {
+  const int t = omp_get_thread_num();
+  for (long c; (c = queue.next(t)) >= 0;) body(c);
+}
+
+// body(begin, end) for the slots of every kSlotChunk chunk of [0, n), on a team of threads
+// that takes the chunks from a ChunkQueue's shares: a loop that writes what the next pass reads
+// (a sort's permutation, a solver's records), so that each thread's slots stay on its core.
+template <class Body>
+void for_each_slot_chunk(int threads, size_t n, const Body& body) {
+  ChunkQueue queue;
+  queue.reset(static_cast<long>((n + kSlotChunk - 1) / kSlotChunk), threads);
+#pragma omp parallel num_threads(threads)
+  take_chunks(queue, [&](long c) {
+    const size_t begin = static_cast<size_t>(c) * kSlotChunk;
+    body(begin, std::min(n, begin + kSlotChunk));
+  });
+}
 
 }  // namespace sph::detail

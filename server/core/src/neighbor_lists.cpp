@@ -1,5 +1,7 @@
 #include "neighbor_lists.h"
 
+#include "loop_schedule.h"
+
 #include <omp.h>
 
 #include <immintrin.h>
@@ -147,17 +149,17 @@ void NeighborLists::build(const SolverContext& ctx, const ParticleState& s, Pass
   const float* sx = s.x.data();
   const float* sy = s.y.data();
   const float* sz = s.z.data();
-  const long chunks = static_cast<long>(chunk_count);
+  ChunkQueue queue;
+  queue.reset(static_cast<long>(chunk_count), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
   {
     const size_t t = static_cast<size_t>(omp_get_thread_num());
     Neighborhood& nb = ps.fluid[t];
     Neighborhood& bb = ps.boundary[t];
     Lanes& ln = lanes_[t];
-    // One chunk at a time (what schedule(dynamic, kSlotChunk) would hand out): its lists go to
-    // its own buffer, whichever thread takes it.
-#pragma omp for schedule(dynamic, 1)
-    for (long c = 0; c < chunks; ++c) {
+    // One chunk at a time, each thread's share first (ChunkQueue): its lists go to its own
+    // buffer, whichever thread takes it.
+    for (long c; (c = queue.next(static_cast<int>(t))) >= 0;) {
       Chunk& ch = chunks_[static_cast<size_t>(c)];
       size_t fluid_used = 0, boundary_used = 0;
       const size_t g_end = std::min(groups_, (static_cast<size_t>(c) + 1) * kGroupsPerChunk);

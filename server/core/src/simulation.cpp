@@ -348,14 +348,16 @@ void Simulation::sort_by_cell() {
   // Permute the persistent arrays into slot order (density, pressure and acceleration are
   // recomputed every step and need no permuting).
   const uint32_t* order = grid_.order().data();
-  const long count = static_cast<long>(n);
   scratch_f_.resize(n);
+  // Each thread writes its share of the slots (ChunkQueue), those the solver's passes then
+  // give it: what one core wrote the other need not fetch.
   for (std::vector<float>* a :
        {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz}) {
     const float* src = a->data();
     float* dst = scratch_f_.data();
-#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
+    detail::for_each_slot_chunk(team, n, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) dst[k] = src[order[k]];
+    });
     a->swap(scratch_f_);
   }
   // The solver's own per-particle arrays that outlive the sort (a predicting solver's start
@@ -364,16 +366,18 @@ void Simulation::sort_by_cell() {
     assert(a->size() == n);
     const float* src = a->data();
     float* dst = scratch_f_.data();
-#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
+    detail::for_each_slot_chunk(team, n, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) dst[k] = src[order[k]];
+    });
     a->swap(scratch_f_);
   }
   scratch_u_.resize(n);
   {
     const uint32_t* src = state_.id.data();
     uint32_t* dst = scratch_u_.data();
-#pragma omp parallel for num_threads(team) schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long k = 0; k < count; ++k) dst[k] = src[order[k]];
+    detail::for_each_slot_chunk(team, n, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) dst[k] = src[order[k]];
+    });
     state_.id.swap(scratch_u_);
   }
 }

@@ -56,20 +56,25 @@ inline float pow_whole(float q, int n) {
 // sunk into a branch the vectoriser cannot mask.
 constexpr long kGroupChunk = detail::kSlotChunk / detail::NeighborLists::kLanes;
 template <class Fn>
-[[gnu::flatten, gnu::optimize("no-tree-sink")]] void group_slots(size_t groups, const Fn& shared) {
+[[gnu::flatten, gnu::optimize("no-tree-sink")]] void group_slots(detail::ChunkQueue& queue,
+                                                                 size_t groups, const Fn& shared) {
   const Fn fn = shared;
-  const long count = static_cast<long>(groups);
-#pragma omp for schedule(dynamic, kGroupChunk)
-  for (long g = 0; g < count; ++g) fn(static_cast<size_t>(g));
+  detail::take_chunks(queue, [&](long c) {
+    const size_t begin = static_cast<size_t>(c) * kGroupChunk;
+    const size_t end = std::min(groups, begin + kGroupChunk);
+    for (size_t g = begin; g < end; ++g) fn(g);
+  });
 }
 
 // Calls fn(g) for every group of NeighborLists::kLanes slots, in chunks of kSlotChunk slots
-// handed out on demand (loop_schedule.h).
+// from each thread's share first (ChunkQueue, loop_schedule.h).
 template <class Fn>
 void for_each_group(int threads, size_t groups, const Fn& fn) {
   static_assert(std::is_trivially_copyable_v<Fn>, "fn is copied per thread");
+  detail::ChunkQueue queue;
+  queue.reset(static_cast<long>((groups + kGroupChunk - 1) / kGroupChunk), threads);
 #pragma omp parallel num_threads(threads)
-  group_slots(groups, fn);
+  group_slots(queue, groups, fn);
 }
 
 // One lane per slot of a NeighborLists group, as GCC vector extensions: the compiler maps
@@ -258,19 +263,20 @@ void SolverPbfMacklin2013::predict(const Params& p, const Box& domain, ParticleS
                        static_cast<float>(domain.max.z)};
   // Algorithm 1, lines 2-3: v += dt g, x* = x + dt v; x* kept inside the box (line 8's
   // collision response for the walls; the boundary particles and the final clamp do the rest).
-  const long count = static_cast<long>(n);
-#pragma omp parallel for simd num_threads(threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    x0_[i] = s.x[i];
-    y0_[i] = s.y[i];
-    z0_[i] = s.z[i];
-    s.vx[i] += t * gx;
-    s.vy[i] += t * gy;
-    s.vz[i] += t * gz;
-    s.x[i] = std::clamp(s.x[i] + t * s.vx[i], lo[0], hi[0]);
-    s.y[i] = std::clamp(s.y[i] + t * s.vy[i], lo[1], hi[1]);
-    s.z[i] = std::clamp(s.z[i] + t * s.vz[i], lo[2], hi[2]);
-  }
+  detail::for_each_slot_chunk(threads, n, [&](size_t begin, size_t end) {
+#pragma omp simd
+    for (size_t i = begin; i < end; ++i) {
+      x0_[i] = s.x[i];
+      y0_[i] = s.y[i];
+      z0_[i] = s.z[i];
+      s.vx[i] += t * gx;
+      s.vy[i] += t * gy;
+      s.vz[i] += t * gz;
+      s.x[i] = std::clamp(s.x[i] + t * s.vx[i], lo[0], hi[0]);
+      s.y[i] = std::clamp(s.y[i] + t * s.vy[i], lo[1], hi[1]);
+      s.z[i] = std::clamp(s.z[i] + t * s.vz[i], lo[2], hi[2]);
+    }
+  });
 }
 
 SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleState& s) {
@@ -303,7 +309,6 @@ SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleStat
                        static_cast<float>(d.min.z)};
   const float hi[3] = {static_cast<float>(d.max.x), static_cast<float>(d.max.y),
                        static_cast<float>(d.max.z)};
-  const long count = static_cast<long>(n);
   const float negative_scale = static_cast<float>(p.negative_pressure_scale);
 
   // Algorithm 1, lines 5-7: the neighbours at x*, kept through the iterations. The passes
@@ -312,13 +317,15 @@ SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleStat
   detail::NeighborLists& nl = *lists_;
   nl.build(ctx, s, ps, h2);
   // The neighbours' positions as records (load_records).
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    pos4_[4 * i] = s.x[i];
-    pos4_[4 * i + 1] = s.y[i];
-    pos4_[4 * i + 2] = s.z[i];
-    pos4_[4 * i + 3] = 0.0f;
-  }
+  detail::for_each_slot_chunk(ctx.threads, n, [&](size_t begin, size_t end) {
+#pragma omp simd
+    for (size_t i = begin; i < end; ++i) {
+      pos4_[4 * i] = s.x[i];
+      pos4_[4 * i + 1] = s.y[i];
+      pos4_[4 * i + 2] = s.z[i];
+      pos4_[4 * i + 3] = 0.0f;
+    }
+  });
   const float w0 = k.w(0.0f);  // the self term of the density, not in the lists
   const float to_pressure = -rho0 / (dt * dt);
   const VKernels vk(k);
@@ -432,26 +439,28 @@ SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleStat
   const float inv_dt = 1.0f / dt;
   const float gx = static_cast<float>(p.gravity.x), gy = static_cast<float>(p.gravity.y),
               gz = static_cast<float>(p.gravity.z);
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-  for (long i = 0; i < count; ++i) {
-    const float vx = (s.x[i] - x0_[i]) * inv_dt;
-    const float vy = (s.y[i] - y0_[i]) * inv_dt;
-    const float vz = (s.z[i] - z0_[i]) * inv_dt;
-    s.ax[i] = (vx - s.vx[i]) * inv_dt + gx;
-    s.ay[i] = (vy - s.vy[i]) * inv_dt + gy;
-    s.az[i] = (vz - s.vz[i]) * inv_dt + gz;
-    s.vx[i] = vx;
-    s.vy[i] = vy;
-    s.vz[i] = vz;
-    // The final passes' records: positions after the walls' clamp, and velocities.
-    pos4_[4 * i] = s.x[i];
-    pos4_[4 * i + 1] = s.y[i];
-    pos4_[4 * i + 2] = s.z[i];
-    vel4_[4 * i] = vx;
-    vel4_[4 * i + 1] = vy;
-    vel4_[4 * i + 2] = vz;
-    vel4_[4 * i + 3] = 0.0f;
-  }
+  detail::for_each_slot_chunk(ctx.threads, n, [&](size_t begin, size_t end) {
+#pragma omp simd
+    for (size_t i = begin; i < end; ++i) {
+      const float vx = (s.x[i] - x0_[i]) * inv_dt;
+      const float vy = (s.y[i] - y0_[i]) * inv_dt;
+      const float vz = (s.z[i] - z0_[i]) * inv_dt;
+      s.ax[i] = (vx - s.vx[i]) * inv_dt + gx;
+      s.ay[i] = (vy - s.vy[i]) * inv_dt + gy;
+      s.az[i] = (vz - s.vz[i]) * inv_dt + gz;
+      s.vx[i] = vx;
+      s.vy[i] = vy;
+      s.vz[i] = vz;
+      // The final passes' records: positions after the walls' clamp, and velocities.
+      pos4_[4 * i] = s.x[i];
+      pos4_[4 * i + 1] = s.y[i];
+      pos4_[4 * i + 2] = s.z[i];
+      vel4_[4 * i] = vx;
+      vel4_[4 * i + 1] = vy;
+      vel4_[4 * i + 2] = vz;
+      vel4_[4 * i + 3] = 0.0f;
+    }
+  });
 
   // At the corrected positions: the density (what the iterations left), eq. (15) vorticity
   // omega_i = sum_j (m/rho0) grad_i W_ij x (v_j - v_i) (only with confinement on), and eq.
@@ -568,15 +577,17 @@ SolverStepInfo SolverPbfMacklin2013::step(const SolverContext& ctx, ParticleStat
                      }
                    });
     // Line 22: v += dt f_vorticity + XSPH, both added to the substep's acceleration.
-#pragma omp parallel for simd num_threads(ctx.threads) schedule(dynamic, ::sph::detail::kSlotChunk)
-    for (long i = 0; i < count; ++i) {
-      s.vx[i] += dt * gbx_[i] + dx_[i];
-      s.vy[i] += dt * gby_[i] + dy_[i];
-      s.vz[i] += dt * gbz_[i] + dz_[i];
-      s.ax[i] += gbx_[i] + dx_[i] * inv_dt;
-      s.ay[i] += gby_[i] + dy_[i] * inv_dt;
-      s.az[i] += gbz_[i] + dz_[i] * inv_dt;
-    }
+    detail::for_each_slot_chunk(ctx.threads, n, [&](size_t begin, size_t end) {
+#pragma omp simd
+      for (size_t i = begin; i < end; ++i) {
+        s.vx[i] += dt * gbx_[i] + dx_[i];
+        s.vy[i] += dt * gby_[i] + dy_[i];
+        s.vz[i] += dt * gbz_[i] + dz_[i];
+        s.ax[i] += gbx_[i] + dx_[i] * inv_dt;
+        s.ay[i] += gby_[i] + dy_[i] * inv_dt;
+        s.az[i] += gbz_[i] + dz_[i] * inv_dt;
+      }
+    });
   } else {
     final_pass.template operator()<false>();
     s.vx.swap(dx_);
