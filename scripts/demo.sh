@@ -8,8 +8,9 @@
 # registry's 3 substeps of 3 constraint iterations, the solver made for interactive fluids, on
 # the full dam_break (spacing 0.016 m, 31,250 particles) headless and at spacing 0.02 m (16,000)
 # beside the viewer, whose Mesa llvmpipe renders on the same cores. bench/demo_realtime.sh on the
-# quiet 2-core machine (load 2.7, 2026-12-22): 1.10x real time at 31k headless, 1.07x at 16k
-# beside the viewer (41 fps). The cheaper 2 x 4 split runs 1.41x at 31k but lets particles
+# quiet 2-core machine (load 0.8-3.3, 2026-12-22 02:50 UTC): 1.04-1.05x real time at 31k
+# headless; beside the viewer (42 fps) it keeps pace at 16k (0.98-1.01x, paced). The cheaper
+# 2 x 4 split runs faster (1.41x at 31k the day before) but lets particles
 # climb the left wall late in the run (docs/pbf_macklin2013.md), so the demo keeps 3 x 3.
 # SPH_DEMO_SOLVER and SPH_DEMO_SPACING override the choice (SPH_DEMO_SPACING=scene keeps
 # the scene's own); the status line shows the x-realtime figure, and the server says so if it

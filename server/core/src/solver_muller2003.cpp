@@ -375,6 +375,15 @@ inline __m256 rsqrt8(__m256 q) {
 }
 #endif
 
+// Slot i's position as the density pass reads it: x, y, z, 0.
+inline void store_position(const ParticleState& s, size_t i, float* positions) {
+  float* q = positions + 4 * i;
+  q[0] = s.x[i];
+  q[1] = s.y[i];
+  q[2] = s.z[i];
+  q[3] = 0.0f;
+}
+
 // Grows a chunk's list buffer to at least need entries, by a sixteenth: only rebuilds in denser
 // states grow it, and its capacity is most of the solver's bytes per particle. (reserve, since
 // resize alone would double the capacity.)
@@ -427,11 +436,7 @@ void build_verlet_lists(TeamPass pass, const SolverContext& ctx, float radius,
       out.size[i] = listed;
       used += listed;
       words += blocks(listed);
-      float* q = out.positions + 4 * i;
-      q[0] = xi;
-      q[1] = yi;
-      q[2] = zi;
-      q[3] = 0.0f;
+      store_position(s, i, out.positions);
     }
     // The loops read whole blocks of 16: behind the last list, valid slots (the lists run on
     // into each other, and the lanes past a list's end are masked).
@@ -447,13 +452,7 @@ void fill_positions(TeamPass pass, const ParticleState& s, float* positions) {
   for (long c; (c = pass.next()) >= 0;) {
     const size_t begin = static_cast<size_t>(c) * kSlotChunk;
     const size_t end = std::min(s.size(), begin + kSlotChunk);
-    for (size_t i = begin; i < end; ++i) {
-      float* q = positions + 4 * i;
-      q[0] = s.x[i];
-      q[1] = s.y[i];
-      q[2] = s.z[i];
-      q[3] = 0.0f;
-    }
+    for (size_t i = begin; i < end; ++i) store_position(s, i, positions);
   }
 #pragma omp barrier
 }
@@ -568,11 +567,7 @@ float integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s
   }
   // Apart: vectorised, the strided stores became scatters.
   for (size_t i = begin; i < end; ++i) {
-    float* q = positions + 4 * i;
-    q[0] = s.x[i];
-    q[1] = s.y[i];
-    q[2] = s.z[i];
-    q[3] = 0.0f;
+    store_position(s, i, positions);
     const float v2 = s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i];
     // A NaN speed is not the largest; an infinite one is (and forces a rebuild).
     fastest = v2 > fastest ? v2 : fastest;
