@@ -302,6 +302,11 @@ Result<Checkpoint> read_checkpoint(const std::filesystem::path& path) {
   Reader sr{payloads[2]};
   uint32_t arrays = 0, scalars = 0;
   if (!sr.get(arrays)) return file_error(path, "its solver section is short");
+  // Each array takes at least its 8-byte length: a count beyond that is damage, not a
+  // reason to allocate.
+  if (arrays > (payloads[2].size() - sr.at) / sizeof(uint64_t)) {
+    return file_error(path, "its solver section is malformed");
+  }
   c.solver.arrays.resize(arrays);
   for (auto& a : c.solver.arrays) {
     uint64_t len = 0;

@@ -14,10 +14,11 @@
 namespace {
 
 // A small dam break at a large time step: the particles reach about 1 m/s, so the lists are
-// rebuilt every few steps and kept steps run close to the bound.
-sph::Scene fast_dam_break() {
+// rebuilt every few steps and kept steps run close to the bound. In the narrow tank the front
+// hits the far wall within ~250 steps, where the walls clamp and reflect.
+sph::Scene fast_dam_break(const char* width = "0.4") {
   return sph::test::box_scene(
-      "0,0,0", "0.4,0.3,0.12", "0,0,0", "0.12,0.2,0.12",
+      "0,0,0", std::string(width) + ",0.3,0.12", "0,0,0", "0.12,0.2,0.12",
       R"("particle_spacing": 0.01, "solver": "muller2003", "stiffness": 900, "time_step": 4e-4)");
 }
 
@@ -35,10 +36,10 @@ uint64_t brute_force_pairs(const sph::ParticleState& p, float h2) {
 }
 
 TEST(VerletLists, KeptListsMissNoPairWithinH) {
-  auto sim = sph::test::simulation(fast_dam_break());
+  auto sim = sph::test::simulation(fast_dam_break("0.2"));
   const auto h = static_cast<float>(sim->params().smoothing_length());
   int kept = 0, searched = 0;
-  for (int k = 0; k < 150; ++k) {
+  for (int k = 0; k < 400; ++k) {
     const sph::ParticleState before = sim->particles();
     const sph::StepStats& st = sim->step();
     ASSERT_FALSE(st.blew_up());

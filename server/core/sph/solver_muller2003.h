@@ -37,6 +37,11 @@ class SolverMuller2003 final : public Solver {
   // (and the slot order) are kept until some particle may have moved skin / 2, so that no pair
   // within h is missed; only then are the particles sorted and the lists rebuilt.
   static constexpr float kSkinRatio = 0.1f;  // skin / h
+  // Lists get the skin only if they would outlast this many steps of the last step's largest
+  // move: measured on the 101k dam break, lists that last 1.6 steps on average still beat a
+  // search within h every step (6.8 against 7.2 ms), lists used up within one do not (8.6
+  // against 7.3 ms in the splash at t = 0.5 s).
+  static constexpr double kKeptSteps = 1;
   // Rebuild a little before skin / 2: the distances are rounded in float.
   static constexpr double kRebuildAt = 0.45;  // of the skin
 
@@ -61,8 +66,11 @@ class SolverMuller2003 final : public Solver {
   bool positions_fresh_ = false;  // positions_ hold the last integration's positions
   bool rebuild_ = true;           // this step sorts and rebuilds (set by needs_sort())
   float lists_h_ = 0;             // h the lists were built for
+  float skin_ = kSkinRatio;       // skin / h of the lists
+  float next_skin_ = kSkinRatio;  // skin / h of the next rebuild (set by needs_sort())
+  double last_move_ = 0;          // the last step's largest move of a particle [m]
   // Bound on any particle's displacement since the lists were built: the sum over the steps
-  // of the fastest particle's |v| dt (symplectic Euler moves x by v dt, the wall clamp less).
+  // of the largest move any particle made in the step (measured, walls and clamps included).
   double moved_bound_ = 0;
 };
 

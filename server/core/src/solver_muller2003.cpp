@@ -49,15 +49,19 @@ void SolverMuller2003::particles_changed() {
 }
 
 double SolverMuller2003::search_radius(const Params& params) const {
-  return params.smoothing_length() * (1.0 + kSkinRatio);
+  return params.smoothing_length() * (1.0 + static_cast<double>(next_skin_));
 }
 
 bool SolverMuller2003::needs_sort(const Params& params, size_t particles) {
   const float h = static_cast<float>(params.smoothing_length());
-  const double skin = kSkinRatio * static_cast<double>(h);
-  // NaN bounds (a blown-up state) rebuild too.
+  const double skin = static_cast<double>(skin_) * h;
+  // NaN bounds (a blown-up state) rebuild too. Lists without a skin hold for a fluid at rest.
   rebuild_ = !lists_valid_ || particles != skin_size_.size() || h != lists_h_ ||
-             !(moved_bound_ < kRebuildAt * skin);
+             !(moved_bound_ <= kRebuildAt * skin);
+  // A skin pays for its longer lists only if they outlast a step: where the last step's
+  // largest move alone would use it up (a splash, a jet), search within h alone.
+  if (rebuild_)
+    next_skin_ = kKeptSteps * last_move_ <= kRebuildAt * kSkinRatio * h ? kSkinRatio : 0;
   return rebuild_;
 }
 
@@ -75,9 +79,10 @@ size_t SolverMuller2003::memory_bytes() const {
 
 // The lists as they are, so that a restored run keeps them and its steps are those of the run
 // that wrote the checkpoint, bit for bit: arrays {entries (int32 bit patterns), sizes},
-// scalars {valid, h, moved bound}. Without valid lists only {0}.
+// scalars {valid, h, moved bound, skin ratio, last step's largest move}. Without valid lists
+// {0, last move}.
 SolverState SolverMuller2003::save_state() const {
-  if (!lists_valid_) return {{}, {0.0}};
+  if (!lists_valid_) return {{}, {0.0, last_move_}};
   std::vector<float> sizes(skin_size_.size());
   size_t total = 0;
   for (uint32_t n : skin_size_) total += n;
@@ -85,23 +90,26 @@ SolverState SolverMuller2003::save_state() const {
   size_t at = 0;
   for (size_t i = 0; i < skin_size_.size(); ++i) {
     const int32_t* list = skin_lists_[i / kSlotChunk].data() + skin_start_[i];
-    std::memcpy(entries.data() + at, list, skin_size_[i] * sizeof(int32_t));
+    if (skin_size_[i] > 0) std::memcpy(entries.data() + at, list, skin_size_[i] * sizeof(int32_t));
     std::memcpy(&sizes[i], &skin_size_[i], sizeof(uint32_t));
     at += skin_size_[i];
   }
-  return {{std::move(entries), std::move(sizes)},
-          {1.0, static_cast<double>(lists_h_), moved_bound_}};
+  return {
+      {std::move(entries), std::move(sizes)},
+      {1.0, static_cast<double>(lists_h_), moved_bound_, static_cast<double>(skin_), last_move_}};
 }
 
 Status SolverMuller2003::load_state(const SolverState& state) {
   const Error bad{ErrorCode::kFileError, "Müller neighbour lists do not match the particles",
                   "solver"};
   particles_changed();
-  if (state.arrays.empty() &&
-      (state.scalars.empty() || state.scalars == std::vector<double>{0.0})) {
+  if (state.arrays.empty() && state.scalars.empty()) return Ok{};
+  if (state.arrays.empty() && state.scalars.size() == 2 && state.scalars[0] == 0.0) {
+    if (!(state.scalars[1] >= 0)) return bad;
+    last_move_ = state.scalars[1];
     return Ok{};
   }
-  if (state.arrays.size() != 2 || state.scalars.size() != 3 || state.scalars[0] != 1.0) return bad;
+  if (state.arrays.size() != 2 || state.scalars.size() != 5 || state.scalars[0] != 1.0) return bad;
   const size_t n = skin_size_.size();
   const std::vector<float>& entries = state.arrays[0];
   const std::vector<float>& sizes = state.arrays[1];
@@ -124,7 +132,7 @@ Status SolverMuller2003::load_state(const SolverState& state) {
     used = 0;
     for (size_t i = begin; i < end; ++i) {
       int32_t* list = buffer.data() + used;
-      std::memcpy(list, entries.data() + at, size[i] * sizeof(int32_t));
+      if (size[i] > 0) std::memcpy(list, entries.data() + at, size[i] * sizeof(int32_t));
       for (uint32_t e = 0; e < size[i]; ++e) {
         if (list[e] < 0 || static_cast<size_t>(list[e]) >= n) return bad;
       }
@@ -138,9 +146,15 @@ Status SolverMuller2003::load_state(const SolverState& state) {
     pair_masks_[c].assign(words + 1, 0);
   }
   const double h = state.scalars[1], bound = state.scalars[2];
-  if (!(h > 0) || !(bound >= 0)) return bad;
+  const double skin = state.scalars[3], move = state.scalars[4];
+  if (!(h > 0) || !(bound >= 0) || (skin != 0.0 && skin != static_cast<double>(kSkinRatio)) ||
+      !(move >= 0)) {
+    return bad;
+  }
   lists_h_ = static_cast<float>(h);
   moved_bound_ = bound;
+  skin_ = next_skin_ = static_cast<float>(skin);
+  last_move_ = move;
   lists_valid_ = true;
   return Ok{};
 }
@@ -398,10 +412,9 @@ int32_t* list_room(std::vector<int32_t>& v, size_t need) {
 // Rebuild: each slot's Verlet list (the slots within h + skin, from the grid's 27 cells, which
 // are at least that wide) and the positions the density pass reads. Called by every thread
 // of the step's team; a chunk's lists depend on its slots only, whichever thread takes it.
-void build_verlet_lists(TeamPass pass, const SolverContext& ctx, float radius,
+void build_verlet_lists(TeamPass pass, const SolverContext& ctx, float r2max,
                         const ParticleState& s, Neighborhood& nb, std::vector<int32_t>& slots,
                         const VerletLists& out) {
-  const float r2max = radius * radius;
   const size_t n = s.size();
   nb.invalidate();
   for (long c; (c = pass.next()) >= 0;) {
@@ -546,13 +559,15 @@ inline uint32_t expand_pairs(const int32_t* list, const uint16_t* words, uint32_
 
 // Symplectic Euler (v += a dt, then x += v dt with the new velocity) and the box walls of
 // slots [begin, end), in one loop: each slot's arithmetic is that of the two loops apart, in
-// the same order. The new positions go to positions too; returns the largest |v|^2.
+// the same order. The new positions go to positions too; returns the largest squared move
+// from the step's start (positions held it: the last integration, the rebuild or the fill),
+// measured rather than taken from v dt, since the walls reflect v after the move.
 float integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s, float* positions,
                           size_t begin, size_t end) {
   const float lx = static_cast<float>(domain.min.x), hx = static_cast<float>(domain.max.x);
   const float ly = static_cast<float>(domain.min.y), hy = static_cast<float>(domain.max.y);
   const float lz = static_cast<float>(domain.min.z), hz = static_cast<float>(domain.max.z);
-  float fastest = 0.0f;
+  float farthest = 0.0f;
 #pragma omp simd
   for (size_t i = begin; i < end; ++i) {
     s.vx[i] += s.ax[i] * dt;
@@ -567,18 +582,20 @@ float integrate_and_walls(const Box& domain, float e, float dt, ParticleState& s
   }
   // Apart: vectorised, the strided stores became scatters.
   for (size_t i = begin; i < end; ++i) {
+    const float* q = positions + 4 * i;
+    const float dx = s.x[i] - q[0], dy = s.y[i] - q[1], dz = s.z[i] - q[2];
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    // A NaN move (a blown-up particle) counts as infinite: the lists are rebuilt.
+    farthest = d2 <= farthest ? farthest : (d2 == d2 ? d2 : INFINITY);
     store_position(s, i, positions);
-    const float v2 = s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i];
-    // A NaN speed is not the largest; an infinite one is (and forces a rebuild).
-    fastest = v2 > fastest ? v2 : fastest;
   }
-  return fastest;
+  return farthest;
 }
 
 // Pressure force (eq. 10, symmetrised, spiky gradient eq. 21) and viscosity force (eq. 14,
 // viscosity Laplacian eq. 22) over each slot's pairs; a_i = f_i / rho_i + g (eq. 8); then each
 // chunk integrates at once (the other chunks' forces read the records, not the state), one
-// barrier fewer. Returns this thread's largest |v|^2.
+// barrier fewer. Returns this thread's largest squared move.
 float accelerate_and_integrate(TeamPass pass, const SolverContext& ctx, const MullerKernels& k,
                                ParticleState& s, const VerletLists& in,
                                std::vector<int32_t>& pairs) {
@@ -593,7 +610,7 @@ float accelerate_and_integrate(TeamPass pass, const SolverContext& ctx, const Mu
   const float* rec = in.records;
   const float dt = static_cast<float>(ctx.params.time_step);
   const float e = static_cast<float>(ctx.params.wall_restitution);
-  float fastest = 0.0f;
+  float farthest = 0.0f;
   uint32_t at[kSlotChunk + 1];
   for (long c; (c = pass.next()) >= 0;) {
     const size_t begin = static_cast<size_t>(c) * kSlotChunk;
@@ -642,10 +659,10 @@ float accelerate_and_integrate(TeamPass pass, const SolverContext& ctx, const Mu
       s.ay[i] = fy * inv_rho + gy;
       s.az[i] = fz * inv_rho + gz;
     }
-    fastest =
-        std::max(fastest, integrate_and_walls(ctx.domain, e, dt, s, in.positions, begin, end));
+    farthest =
+        std::max(farthest, integrate_and_walls(ctx.domain, e, dt, s, in.positions, begin, end));
   }
-  return fastest;
+  return farthest;
 }
 
 }  // namespace
@@ -667,7 +684,9 @@ void apply_box_walls(const Box& domain, double restitution, ParticleState& s, in
 SolverStepInfo SolverMuller2003::step(const SolverContext& ctx, ParticleState& state) {
   if (skin_size_.size() != state.size()) resize(state.size());
   const MullerKernels kernels(ctx.params.smoothing_length());
+  // Never below the kernel's h^2 (rounding), so a list without a skin holds every pair.
   const float radius = static_cast<float>(search_radius(ctx.params));
+  const float r2max = std::max(radius * radius, kernels.h2);
   hoods_.resize(static_cast<size_t>(ctx.threads));
   hood_slots_.resize(static_cast<size_t>(ctx.threads));
   expanded_.resize(static_cast<size_t>(ctx.threads));
@@ -677,29 +696,31 @@ SolverStepInfo SolverMuller2003::step(const SolverContext& ctx, ParticleState& s
   const bool rebuild = rebuild_ || !lists_valid_;
   const bool fill = !rebuild && !positions_fresh_;
   uint64_t neighbors = 0;
-  float fastest = 0.0f;
+  float farthest = 0.0f;  // squared
   const long chunks = static_cast<long>((state.size() + kSlotChunk - 1) / kSlotChunk);
   for (int p = 0; p < kPasses; ++p) queues_[p].reset(chunks, ctx.threads);
     // One team for the whole step: waking a team cost about as much as a barrier.
-#pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors) reduction(max : fastest)
+#pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors) reduction(max : farthest)
   {
     const int t = omp_get_thread_num();
     const auto k = static_cast<size_t>(t);
     if (rebuild) {
-      build_verlet_lists({queues_[0], t}, ctx, radius, state, hoods_[k], hood_slots_[k], lists);
+      build_verlet_lists({queues_[0], t}, ctx, r2max, state, hoods_[k], hood_slots_[k], lists);
     } else if (fill) {
       fill_positions({queues_[0], t}, state, positions_.data());
     }
     neighbors = compute_density_pressure({queues_[1], t}, ctx, kernels, state, lists);
-    fastest = accelerate_and_integrate({queues_[2], t}, ctx, kernels, state, lists, expanded_[k]);
+    farthest = accelerate_and_integrate({queues_[2], t}, ctx, kernels, state, lists, expanded_[k]);
   }
   if (rebuild) {
     lists_valid_ = true;
     lists_h_ = kernels.h;
+    skin_ = next_skin_;
     moved_bound_ = 0;
   }
   positions_fresh_ = true;
-  moved_bound_ += std::sqrt(static_cast<double>(fastest)) * ctx.params.time_step;
+  last_move_ = std::sqrt(static_cast<double>(farthest));
+  moved_bound_ += last_move_;
   rebuild_ = false;
   SolverStepInfo info;
   info.dt = ctx.params.time_step;
