@@ -32,21 +32,23 @@ inline constexpr int kSlotChunk = 512;
 class ChunkQueue {
  public:
   void reset(long count, int threads) {
-    if (threads != threads_) {
-      shares_ = std::make_unique<Share[]>(static_cast<size_t>(threads));
-      threads_ = threads;
+    if (threads > kInline && threads != heap_threads_) {
+      heap_ = std::make_unique<Share[]>(static_cast<size_t>(threads));
+      heap_threads_ = threads;
     }
+    shares_ = threads > kInline ? heap_.get() : inline_;
+    threads_ = threads;
     for (int t = 0; t < threads; ++t) {
       const auto front = static_cast<uint64_t>(count * t / threads);
       const auto back = static_cast<uint64_t>(count * (t + 1) / threads);
-      shares_[static_cast<size_t>(t)].range.store(front << 32 | back, std::memory_order_relaxed);
+      shares_[t].range.store(front << 32 | back, std::memory_order_relaxed);
     }
   }
   // The next chunk for thread t, or -1 when every chunk has been taken.
   long next(int t) {
     for (int k = 0; k < threads_; ++k) {
       const int owner = (t + k) % threads_;
-      std::atomic<uint64_t>& range = shares_[static_cast<size_t>(owner)].range;
+      std::atomic<uint64_t>& range = shares_[owner].range;
       uint64_t r = range.load(std::memory_order_relaxed);
       for (;;) {
         const uint64_t front = r >> 32, back = r & 0xFFFFFFFFu;
@@ -66,7 +68,12 @@ class ChunkQueue {
   struct alignas(64) Share {
     std::atomic<uint64_t> range{0};  // front << 32 | back
   };
-  std::unique_ptr<Share[]> shares_;
+  // Teams of up to kInline threads need no allocation: a queue is made for every pass.
+  static constexpr int kInline = 4;
+  Share inline_[kInline];
+  std::unique_ptr<Share[]> heap_;
+  int heap_threads_ = 0;
+  Share* shares_ = inline_;
   int threads_ = 0;
 };
 
