@@ -57,24 +57,14 @@ struct PassScratch {
 // before the loop.
 #define SPH_SLOT_LOOP [[gnu::flatten, gnu::optimize("no-tree-sink")]]
 
-// The slots of chunk c of count (ChunkQueue's chunks of kSlotChunk slots).
-inline long chunk_begin(long c) {
-  return c * ::sph::detail::kSlotChunk;
-}
-inline long chunk_end(long c, long count) {
-  return std::min(count, (c + 1) * ::sph::detail::kSlotChunk);
-}
-inline long chunk_count(long count) {
-  return (count + ::sph::detail::kSlotChunk - 1) / ::sph::detail::kSlotChunk;
-}
-
 template <class Fn>
 SPH_SLOT_LOOP void fluid_slots(const SolverContext& ctx, ChunkQueue& queue, long count,
                                Neighborhood& nb, std::initializer_list<const float*> fields,
                                const Fn& shared) {
   const Fn fn = shared;
   take_chunks(queue, [&](long c) {
-    for (long i = chunk_begin(c); i < chunk_end(c, count); ++i) {
+    const auto end = static_cast<long>(chunk_end(c, static_cast<size_t>(count)));
+    for (auto i = static_cast<long>(chunk_begin(c)); i < end; ++i) {
       const uint32_t cell = ctx.grid.cell_of_slot(i);
       if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
       fn(i, nb);
@@ -114,7 +104,8 @@ SPH_SLOT_LOOP void fluid_and_boundary_slots(const SolverContext& ctx, ChunkQueue
   const Fn fn = shared;
   const long count = static_cast<long>(s.size());
   take_chunks(queue, [&](long c) {
-    for (long i = chunk_begin(c); i < chunk_end(c, count); ++i) {
+    const auto end = static_cast<long>(chunk_end(c, static_cast<size_t>(count)));
+    for (auto i = static_cast<long>(chunk_begin(c)); i < end; ++i) {
       const uint32_t cell = ctx.grid.cell_of_slot(i);
       if (cell != nb.cell()) nb.gather(ctx.grid, cell, fields);
       if (bm != nullptr) {
@@ -133,7 +124,8 @@ SPH_SLOT_LOOP void boundary_slots(ChunkQueue& queue, const ParticleState& s,
   const Fn fn = shared;
   const long count = static_cast<long>(s.size());
   take_chunks(queue, [&](long c) {
-    for (long i = chunk_begin(c); i < chunk_end(c, count); ++i) {
+    const auto end = static_cast<long>(chunk_end(c, static_cast<size_t>(count)));
+    for (auto i = static_cast<long>(chunk_begin(c)); i < end; ++i) {
       if (bm != nullptr) {
         const uint32_t bc = bm->grid().cell_of(s.x[i], s.y[i], s.z[i]);
         if (bc != bb.cell()) gather_boundary(*bm, bc, BoundaryFields{nullptr, velocity}, bb);
@@ -155,7 +147,7 @@ void for_each_fluid(const SolverContext& ctx, size_t n, PassScratch& ps,
   for (Neighborhood& nb : ps.fluid) nb.invalidate();
   const long count = static_cast<long>(n);
   ChunkQueue queue;
-  queue.reset(chunk_count(count), ctx.threads);
+  queue.reset(chunk_count(n), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
   fluid_slots(ctx, queue, count, ps.fluid[omp_get_thread_num()], fields, fn);
 }
@@ -174,7 +166,7 @@ void for_each_fluid_and_boundary(const SolverContext& ctx, const ParticleState& 
   const BoundaryModel* bm =
       ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
   ChunkQueue queue;
-  queue.reset(chunk_count(static_cast<long>(s.size())), ctx.threads);
+  queue.reset(chunk_count(s.size()), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
   fluid_and_boundary_slots(ctx, queue, s, bm, ps.fluid[omp_get_thread_num()],
                            ps.boundary[omp_get_thread_num()], fields, boundary_fields, fn);
@@ -192,7 +184,7 @@ void for_each_boundary(const SolverContext& ctx, const ParticleState& s, PassScr
   const BoundaryModel* bm =
       ctx.boundary != nullptr && ctx.boundary->size() > 0 ? ctx.boundary : nullptr;
   ChunkQueue queue;
-  queue.reset(chunk_count(static_cast<long>(s.size())), ctx.threads);
+  queue.reset(chunk_count(s.size()), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
   boundary_slots(queue, s, bm, ps.boundary[omp_get_thread_num()], velocity, fn);
 }

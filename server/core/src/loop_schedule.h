@@ -20,6 +20,17 @@ namespace sph::detail {
 // atomic increment.
 inline constexpr int kSlotChunk = 512;
 
+// The chunks of n slots, and chunk c's slots [chunk_begin(c), chunk_end(c, n)).
+inline long chunk_count(size_t n) {
+  return static_cast<long>((n + kSlotChunk - 1) / kSlotChunk);
+}
+inline size_t chunk_begin(long c) {
+  return static_cast<size_t>(c) * kSlotChunk;
+}
+inline size_t chunk_end(long c, size_t n) {
+  return std::min(n, chunk_begin(c + 1));
+}
+
 // Hands out the chunks [0, count) of a loop among a team, as schedule(dynamic) does, but with
 // each thread starting on a share of its own: thread t takes [t count / T, (t + 1) count / T)
 // front to back, and only when that is done takes the others' chunks from their back ends.
@@ -91,12 +102,9 @@ void take_chunks(ChunkQueue& queue, const Body& body) {
 template <class Body>
 void for_each_slot_chunk(int threads, size_t n, const Body& body) {
   ChunkQueue queue;
-  queue.reset(static_cast<long>((n + kSlotChunk - 1) / kSlotChunk), threads);
+  queue.reset(chunk_count(n), threads);
 #pragma omp parallel num_threads(threads)
-  take_chunks(queue, [&](long c) {
-    const size_t begin = static_cast<size_t>(c) * kSlotChunk;
-    body(begin, std::min(n, begin + kSlotChunk));
-  });
+  take_chunks(queue, [&](long c) { body(chunk_begin(c), chunk_end(c, n)); });
 }
 
 }  // namespace sph::detail

@@ -133,8 +133,8 @@ void NeighborLists::build(const SolverContext& ctx, const ParticleState& s, Pass
                           float radius2) {
   const size_t n = s.size();
   groups_ = (n + kLanes - 1) / kLanes;
-  const size_t chunk_count = (n + kSlotChunk - 1) / kSlotChunk;
-  if (chunks_.size() < chunk_count) chunks_.resize(chunk_count);
+  const auto chunks = static_cast<size_t>(chunk_count(n));
+  if (chunks_.size() < chunks) chunks_.resize(chunks);
   fluid_start_.resize(groups_);
   fluid_depth_.resize(groups_);
   boundary_start_.resize(groups_);
@@ -150,7 +150,7 @@ void NeighborLists::build(const SolverContext& ctx, const ParticleState& s, Pass
   const float* sy = s.y.data();
   const float* sz = s.z.data();
   ChunkQueue queue;
-  queue.reset(static_cast<long>(chunk_count), ctx.threads);
+  queue.reset(static_cast<long>(chunks), ctx.threads);
 #pragma omp parallel num_threads(ctx.threads)
   {
     const size_t t = static_cast<size_t>(omp_get_thread_num());

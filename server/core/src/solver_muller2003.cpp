@@ -38,7 +38,7 @@ void SolverMuller2003::resize(size_t particles) {
   skin_start_.resize(particles);
   mask_start_.resize(particles);
   skin_size_.resize(particles);
-  skin_lists_.resize((particles + kSlotChunk - 1) / kSlotChunk);
+  skin_lists_.resize(static_cast<size_t>(detail::chunk_count(particles)));
   pair_masks_.resize(skin_lists_.size());
   particles_changed();
 }
@@ -124,7 +124,8 @@ Status SolverMuller2003::load_state(const SolverState& state) {
   if (total != entries.size()) return bad;
   size_t at = 0;
   for (size_t c = 0; c < skin_lists_.size(); ++c) {
-    const size_t begin = c * kSlotChunk, end = std::min(n, begin + kSlotChunk);
+    const size_t begin = detail::chunk_begin(static_cast<long>(c));
+    const size_t end = detail::chunk_end(static_cast<long>(c), n);
     size_t used = 0, words = 0;
     for (size_t i = begin; i < end; ++i) used += size[i];
     std::vector<int32_t>& buffer = skin_lists_[c];
@@ -420,8 +421,8 @@ void build_verlet_lists(TeamPass pass, const SolverContext& ctx, float r2max,
   for (long c; (c = pass.next()) >= 0;) {
     std::vector<int32_t>& buffer = out.lists[static_cast<size_t>(c)];
     size_t used = 0, words = 0;
-    const size_t end = std::min(n, static_cast<size_t>(c + 1) * kSlotChunk);
-    for (size_t i = static_cast<size_t>(c) * kSlotChunk; i < end; ++i) {
+    const size_t end = detail::chunk_end(c, n);
+    for (size_t i = detail::chunk_begin(c); i < end; ++i) {
       const uint32_t cell = ctx.grid.cell_of_slot(i);
       if (cell != nb.cell()) {
         nb.gather(ctx.grid, cell, {s.x.data(), s.y.data(), s.z.data()});
@@ -463,9 +464,8 @@ void build_verlet_lists(TeamPass pass, const SolverContext& ctx, float r2max,
 // The positions from the state, where no integration of this solver wrote them (a restore).
 void fill_positions(TeamPass pass, const ParticleState& s, float* positions) {
   for (long c; (c = pass.next()) >= 0;) {
-    const size_t begin = static_cast<size_t>(c) * kSlotChunk;
-    const size_t end = std::min(s.size(), begin + kSlotChunk);
-    for (size_t i = begin; i < end; ++i) store_position(s, i, positions);
+    const size_t end = detail::chunk_end(c, s.size());
+    for (size_t i = detail::chunk_begin(c); i < end; ++i) store_position(s, i, positions);
   }
 #pragma omp barrier
 }
@@ -488,8 +488,8 @@ uint64_t compute_density_pressure(TeamPass pass, const SolverContext& ctx, const
   for (long c; (c = pass.next()) >= 0;) {
     const int32_t* lists = in.lists[static_cast<size_t>(c)].data();
     uint16_t* masks = in.masks[static_cast<size_t>(c)].data();
-    const size_t end = std::min(n, static_cast<size_t>(c + 1) * kSlotChunk);
-    for (size_t i = static_cast<size_t>(c) * kSlotChunk; i < end; ++i) {
+    const size_t end = detail::chunk_end(c, n);
+    for (size_t i = detail::chunk_begin(c); i < end; ++i) {
       const int32_t* list = lists + in.start[i];
       uint16_t* words = masks + in.mask_start[i];
       const uint32_t listed = in.size[i];
@@ -613,8 +613,7 @@ float accelerate_and_integrate(TeamPass pass, const SolverContext& ctx, const Mu
   float farthest = 0.0f;
   uint32_t at[kSlotChunk + 1];
   for (long c; (c = pass.next()) >= 0;) {
-    const size_t begin = static_cast<size_t>(c) * kSlotChunk;
-    const size_t end = std::min(n, begin + kSlotChunk);
+    const size_t begin = detail::chunk_begin(c), end = detail::chunk_end(c, n);
     // The chunk's pairs first, all of them: a force loop right behind the compress's vector
     // stores read them back before the stores retired (a forwarding stall per load).
     const int32_t* lists = in.lists[static_cast<size_t>(c)].data();
@@ -697,7 +696,7 @@ SolverStepInfo SolverMuller2003::step(const SolverContext& ctx, ParticleState& s
   const bool fill = !rebuild && !positions_fresh_;
   uint64_t neighbors = 0;
   float farthest = 0.0f;  // squared
-  const long chunks = static_cast<long>((state.size() + kSlotChunk - 1) / kSlotChunk);
+  const long chunks = detail::chunk_count(state.size());
   for (int p = 0; p < kPasses; ++p) queues_[p].reset(chunks, ctx.threads);
     // One team for the whole step: waking a team cost about as much as a barrier.
 #pragma omp parallel num_threads(ctx.threads) reduction(+ : neighbors) reduction(max : farthest)
