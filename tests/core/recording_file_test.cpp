@@ -2,6 +2,7 @@
 // any byte, or damaged anywhere, still yields every record before the first bad one; a foreign
 // or newer file is refused naming it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -71,10 +72,14 @@ TEST(Crc32, MatchesTheDefinitionAtEveryLengthAndSplit) {
 
 class RecordingFile : public ::testing::Test {
  protected:
+  // One file per test and process: ctest runs each test in its own process, side by side,
+  // and with one shared name a test's TearDown removed or rewrote the file another had mapped
+  // (a SIGSEGV in DamageEndsTheIndexAtTheDamagedRecord under ctest -j2).
   std::filesystem::path path =
       std::filesystem::temp_directory_path() /
-      ("sph_recording_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-       ".sphrec");
+      ("sph_recording_test_" +
+       std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+       std::to_string(::getpid()) + ".sphrec");
   void TearDown() override { std::filesystem::remove(path); }
 };
 
